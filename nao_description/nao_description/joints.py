@@ -17,7 +17,8 @@ Conventions:
 Sources (see ``models/nao/README.md``): limits from the Aldebaran joint pages / HULKs MJCF
 (degrees); velocity and effort from the ros-naoqi ``nao_robot`` V5 URDF (the leg velocities
 equal the no-load output speeds of the Aldebaran motors V3.2 page). The meaning of the URDF
-"effort" is not documented; we use it as the actuator torque limit (``forcerange``).
+"effort" is not documented; we use it as the actuator torque limit (``forcerange``) of the
+head and arms; the leg motors get 2.5 x that (see :data:`LEG_SATURATION_ERROR`).
 """
 
 from __future__ import annotations
@@ -26,13 +27,27 @@ import math
 from dataclasses import dataclass
 
 STIFFNESS_SATURATION_ERROR = 1.0 / 7.0
-"""Position error [rad] at which a joint with stiffness 1.0 reaches its torque limit.
+"""Position error [rad] at which a head or arm joint with stiffness 1.0 reaches its torque limit.
 
-The position-actuator gain is ``kp = effort / STIFFNESS_SATURATION_ERROR`` [N m/rad]: NAOqi
-stiffness scales the available torque, so a stiffness-like servo is a P controller that
-saturates at the torque limit. 1/7 rad (8.2 deg) gives the leg pitch joints kp = 21.16 N m/rad,
-the value HULKs identified for their NAO MJCF (21.1).
+The position-actuator gain is ``kp = effort / saturation_error`` [N m/rad]: NAOqi stiffness
+scales the available torque, so a stiffness-like servo is a P controller that saturates at the
+torque limit. 1/7 rad (8.2 deg) with the URDF efforts gives the leg pitch joints 21.16 N m/rad,
+the value HULKs identified for their NAO MJCF (21.1); the head and arms keep that rule.
 """
+
+LEG_SATURATION_ERROR = 1.0 / 8.4
+"""Saturation error [rad] of the six leg motors (6.8 deg), with :data:`LEG_TORQUE_SCALE`.
+
+With the URDF efforts and 1/7 rad, a leg servo is too weak to walk: single support needs
+92 % of the hip-roll limit and the swing saturates hip and knee pitch (``docs/walking.md``).
+The leg motors are modelled instead with 2.5 x the URDF effort (8.37 N m for the 201.3:1
+joints, 7.56 N m for the 130.85:1 joints; below the ALD gearbox stall torques 11.97 and
+7.78 N m) and kp = 3 x the 1/7-rad gain (70.3 and 63.5 N m/rad), i.e. saturation at
+2.5 / 21 rad. Chosen by walking experiments in simulation, inside those physical bounds.
+"""
+
+LEG_TORQUE_SCALE = 2.5
+"""Leg torque limit as a multiple of the URDF V5 effort (see :data:`LEG_SATURATION_ERROR`)."""
 
 
 @dataclass(frozen=True)
@@ -45,7 +60,7 @@ class JointFacts:
         lower: Lower position limit [rad].
         upper: Upper position limit [rad].
         velocity: Maximum speed [rad/s] (for ``*Hand``: opening units per second).
-        effort: Torque limit [N m].
+        effort: Torque limit [N m] (the MJCF ``forcerange``).
         mimic: Name of the joint this one always equals, or ``None`` for a motor joint.
     """
 
@@ -56,6 +71,7 @@ class JointFacts:
     velocity: float
     effort: float
     mimic: str | None = None
+    saturation_error: float = STIFFNESS_SATURATION_ERROR
 
     @property
     def actuated(self) -> bool:
@@ -64,8 +80,8 @@ class JointFacts:
 
     @property
     def kp(self) -> float:
-        """Stiffness-1.0 position gain [N m/rad] (see :data:`STIFFNESS_SATURATION_ERROR`)."""
-        return self.effort / STIFFNESS_SATURATION_ERROR
+        """Stiffness-1.0 position gain [N m/rad]: ``effort / saturation_error``."""
+        return self.effort / self.saturation_error
 
     def contains(self, q: float, tolerance: float = 0.0) -> bool:
         """True when ``lower - tolerance <= q <= upper + tolerance``."""
@@ -85,13 +101,16 @@ _ELBOW_YAW = (8.26797, 1.547)
 _ELBOW_ROLL = (7.19407, 1.532)
 _WRIST_YAW = (24.6229, 0.4075)
 _HAND = (8.33, 0.292)
-_LEG_ROLL_YAW = (4.16174, 3.348)  # HipYawPitch, HipRoll, AnkleRoll (reduction 201.3)
-_LEG_PITCH = (6.40239, 3.023)  # HipPitch, KneePitch, AnklePitch (reduction 130.85)
+# Legs: URDF velocity, LEG_TORQUE_SCALE x URDF effort (3.348 and 3.023 N m).
+_LEG_ROLL_YAW = (4.16174, 3.348 * LEG_TORQUE_SCALE)  # HipYawPitch, HipRoll, AnkleRoll (201.3:1)
+_LEG_PITCH = (6.40239, 3.023 * LEG_TORQUE_SCALE)  # HipPitch, KneePitch, AnklePitch (130.85:1)
 
 
 def _joint(name: str, chain: str, lo_deg: float, hi_deg: float, kind: tuple[float, float],
            mimic: str | None = None) -> JointFacts:
-    return JointFacts(name, chain, _deg(lo_deg), _deg(hi_deg), kind[0], kind[1], mimic)
+    leg = chain in ("LLeg", "RLeg")
+    return JointFacts(name, chain, _deg(lo_deg), _deg(hi_deg), kind[0], kind[1], mimic,
+                      LEG_SATURATION_ERROR if leg else STIFFNESS_SATURATION_ERROR)
 
 
 def _hand(name: str, chain: str) -> JointFacts:

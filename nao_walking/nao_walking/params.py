@@ -37,7 +37,7 @@ class PostureParams:
     keyframe: str = "crouch"  # MJCF keyframe of the arms/head (and the start posture)
     com_height: float = 0.0  # m of the CoM above the soles; 0: that of the keyframe
     torso_pitch: float = 0.0  # rad, forward lean of the torso
-    lateral_lean: float = 6.0  # rad of torso roll towards the stance side per m of CoM sway
+    lateral_lean: float = 0.0  # rad of torso roll towards the stance side per m of CoM sway
     max_lean: float = 0.15  # rad, clip of the lateral lean
     arm_abduction: float = 0.0  # rad of shoulder roll on the stance side per m of CoM sway
 

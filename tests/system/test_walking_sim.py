@@ -52,7 +52,7 @@ def check(plan, record: WalkRecord, position_tol: float, yaw_tol: float,
 
 def test_walk_3m_forward_with_odometry_drift_below_5_percent():
     _, plan, record = walk([(VelocityCommand(0.1), 86)])
-    check(plan, record, 0.03, math.radians(5.0), 0.93)
+    check(plan, record, 0.02, math.radians(3.0), 0.99)
     drift = np.hypot(*(record.torso_odometry[-1][:2] - record.torso_truth[-1][:2]))
     distance = np.hypot(*record.torso_truth[-1][:2])
     assert distance > 2.9
@@ -61,19 +61,19 @@ def test_walk_3m_forward_with_odometry_drift_below_5_percent():
 
 def test_walk_1m_sideways():
     _, plan, record = walk([(VelocityCommand(0.0, 0.05), 57)])
-    check(plan, record, 0.025, math.radians(3.0), 0.9)
+    check(plan, record, 0.02, math.radians(3.0), 0.99)
     assert record.torso_truth[-1][1] > 0.95
 
 
 def test_walk_1m_backward():
     _, plan, record = walk([(VelocityCommand(-0.06), 48)])
-    check(plan, record, 0.02, math.radians(3.0), 0.95)
+    check(plan, record, 0.02, math.radians(3.0), 0.99)
     assert record.torso_truth[-1][0] < -0.95
 
 
 def test_turn_a_full_circle_in_place():
     _, plan, record = walk([(VelocityCommand(0.0, 0.0, 0.4), 45)])
-    check(plan, record, 0.04, math.radians(3.0), 0.95)
+    check(plan, record, 0.02, math.radians(3.0), 0.99)
     # The torso turned by the plan's total yaw (the final yaw wraps: compare the winding).
     yaws = np.unwrap([pose[2] for pose in record.torso_truth])
     assert yaws[-1] - yaws[0] > 2 * math.pi - 0.2
@@ -83,7 +83,7 @@ def test_s_shaped_plan_of_more_than_30_steps():
     _, plan, record = walk([(VelocityCommand(0.06, 0.0, 0.2), 16),
                             (VelocityCommand(0.06, 0.0, -0.2), 16)])
     assert len(plan) >= 30
-    check(plan, record, 0.04, math.radians(5.0), 0.93)
+    check(plan, record, 0.02, math.radians(3.0), 0.99)
 
 
 @pytest.mark.parametrize("cancel_after", [2.0])

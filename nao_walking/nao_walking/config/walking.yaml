@@ -12,7 +12,7 @@ walking:
       foot_clearance: 0.008}
     preview: {solver: lqr, horizon: 1.0, zmp_weight: 1.0, jerk_weight: 1.0e-06, constrain_zmp: false,
       zmp_margin: 0.015}
-    posture: {keyframe: crouch, com_height: 0.0, torso_pitch: 0.0, lateral_lean: 6.0,
+    posture: {keyframe: crouch, com_height: 0.0, torso_pitch: 0.0, lateral_lean: 0.0,
       max_lean: 0.15, arm_abduction: 0.0}
     feedforward: {enabled: true, dynamic_scale: 1.0, torque_margin: 0.9, velocity_feedback: 0.0}
     stabilizer:

@@ -40,8 +40,14 @@ def test_right_limits_mirror_the_left(name: str) -> None:
 
 def test_gain_is_torque_limit_over_saturation_error() -> None:
     knee = joints.joint_facts("LKneePitch")
-    assert knee.kp == pytest.approx(3.023 * 7.0)
-    assert knee.kp == pytest.approx(21.1, abs=0.1)
+    # Legs: 2.5 x the URDF effort, 3 x the HULKs-identified 21.1 N m/rad gain.
+    assert knee.effort == pytest.approx(2.5 * 3.023)
+    assert knee.kp == pytest.approx(3 * 21.1, abs=0.3)
+    assert joints.joint_facts("LHipRoll").kp == pytest.approx(3 * 7.0 * 3.348)
+    # Below the ALD gearbox stall torques (11.97 N m at 201.3:1, 7.78 N m at 130.85:1).
+    assert joints.joint_facts("LHipRoll").effort < 11.97 and knee.effort < 7.78
+    # Head and arms: URDF effort, saturation at 1/7 rad.
+    assert joints.joint_facts("LShoulderPitch").kp == pytest.approx(7.0 * 1.329)
     assert joints.joint_facts("LHipPitch").lower == pytest.approx(math.radians(-88.0))
 
 

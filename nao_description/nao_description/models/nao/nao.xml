@@ -22,7 +22,7 @@
       <default class="collision">
         <geom group="3" rgba="0.6 0.3 0.3 0.4"/>
         <default class="foot">
-          <geom type="box" friction="1 0.005 0.0001"/>
+          <geom type="box" condim="4" friction="1 0.03 0.0001"/>
         </default>
       </default>
       <default class="fsr">
@@ -61,20 +61,20 @@
         <position kp="2.044" forcerange="-0.292 0.292"/>
       </default>
       <default class="hip_yaw_pitch">
-        <joint actuatorfrcrange="-3.348 3.348"/>
-        <position kp="23.436" forcerange="-3.348 3.348"/>
+        <joint armature="0.004" actuatorfrcrange="-8.37 8.37"/>
+        <position kp="70.308" forcerange="-8.37 8.37"/>
       </default>
       <default class="hip_roll">
-        <joint actuatorfrcrange="-3.348 3.348"/>
-        <position kp="23.436" forcerange="-3.348 3.348"/>
+        <joint armature="0.004" actuatorfrcrange="-8.37 8.37"/>
+        <position kp="70.308" forcerange="-8.37 8.37"/>
       </default>
       <default class="leg_pitch">
-        <joint actuatorfrcrange="-3.023 3.023"/>
-        <position kp="21.161" forcerange="-3.023 3.023"/>
+        <joint armature="0.002" actuatorfrcrange="-7.5575 7.5575"/>
+        <position kp="63.483" forcerange="-7.5575 7.5575"/>
       </default>
       <default class="ankle_roll">
-        <joint actuatorfrcrange="-3.348 3.348"/>
-        <position kp="23.436" forcerange="-3.348 3.348"/>
+        <joint armature="0.004" actuatorfrcrange="-8.37 8.37"/>
+        <position kp="70.308" forcerange="-8.37 8.37"/>
       </default>
     </default>
   </default>
@@ -281,8 +281,10 @@
   </contact>
 
   <equality>
-    <!-- One motor drives both hip yaw-pitch joints: RHipYawPitch = LHipYawPitch. -->
-    <joint name="hip_yaw_pitch_coupling" joint1="RHipYawPitch" joint2="LHipYawPitch" polycoef="0 1 0 0 0"/>
+    <!-- One motor drives both hip yaw-pitch joints: RHipYawPitch = LHipYawPitch (a stiff
+         constraint: time constant 5 ms instead of the default 20 ms, the coupling is rigid). -->
+    <joint name="hip_yaw_pitch_coupling" joint1="RHipYawPitch" joint2="LHipYawPitch" polycoef="0 1 0 0 0"
+           solref="0.005 1"/>
   </equality>
 
   <actuator>
