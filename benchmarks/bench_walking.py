@@ -46,7 +46,8 @@ def run_plan(segments, params: WalkParams | None = None, timeout: float = 200.0
     sim.settle(1.5)
     left, right = sim.controller.schedule.end_feet
     step_time = params.gait.step_duration + params.gait.transfer_duration
-    plan = chain_plans(left, right, segments, step_time, 0.1, params.limits)
+    plan = chain_plans(left, right, segments, step_time, 0.1, params.limits,
+                       acceleration=params.velocity.acceleration)
     start = sim.sim.time
     record = sim.walk_plan(plan, timeout=timeout)
     return plan, record, sim.sim.time - start
@@ -224,9 +225,9 @@ def main() -> int:
                  "transfer_duration_s": WalkParams().gait.transfer_duration},
     }
     results["odometry_drift_5m"] = odometry_drift()
-    results["speed_forward"] = speed_sweep("vx", [0.08, 0.1, 0.12, 0.15, 0.2], 24)
-    results["speed_lateral"] = speed_sweep("vy", [0.05, 0.075, 0.1, 0.15], 16)
-    results["speed_turn"] = speed_sweep("wz", [0.4, 0.6, 0.8, 1.0], 16)
+    results["speed_forward"] = speed_sweep("vx", [0.1, 0.15, 0.2, 0.25, 0.28, 0.3], 24)
+    results["speed_lateral"] = speed_sweep("vy", [0.05, 0.1, 0.12, 0.15], 16)
+    results["speed_turn"] = speed_sweep("wz", [0.4, 0.6, 0.8, 1.0, 1.2], 16)
     results["preview_qp_vs_lqr"] = preview_comparison()
     results["zmp_vs_cpg"] = cpg_comparison()
     results["random_plans"] = random_plans(args.plans, seed=7)

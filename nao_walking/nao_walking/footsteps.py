@@ -106,7 +106,7 @@ class StepLimits:
     max_backward: float = 0.06  # m
     min_width: float = 0.088  # m, sole origins; the soles' inner edges are 38.8 mm
     max_width: float = 0.20  # m
-    max_turn_out: float = 0.5  # rad
+    max_turn_out: float = 0.7  # rad
     max_turn_in: float = 0.15  # rad
     max_step_height: float = 0.05  # m, |dz| between the feet
     max_swing_height: float = 0.06  # m

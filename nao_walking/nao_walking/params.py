@@ -89,12 +89,13 @@ class FallParams:
 class VelocityParams:
     """``/cmd_vel`` walking: steps generated on the fly."""
 
-    max_forward: float = 0.10  # m/s (3.5 cm steps at 0.35 s)
-    max_backward: float = 0.06  # m/s
-    max_lateral: float = 0.05  # m/s
-    max_turn: float = 0.4  # rad/s
+    max_forward: float = 0.25  # m/s (8.75 cm steps at 0.35 s)
+    max_backward: float = 0.15  # m/s
+    max_lateral: float = 0.10  # m/s
+    max_turn: float = 1.0  # rad/s (0.7 rad turn-out steps)
     steps_ahead: int = 3  # steps kept planned beyond the current one
     timeout: float = 0.5  # s without /cmd_vel -> stop
+    acceleration: tuple[float, float, float] = (0.25, 0.25, 1.5)  # m/s², m/s², rad/s² per step
 
 
 @dataclass

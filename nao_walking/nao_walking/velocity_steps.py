@@ -47,6 +47,24 @@ def sanitize_velocity(vx: float, vy: float, wz: float, max_forward: float,
     return clipped, ("velocity command clipped to the walking limits" if changed else "")
 
 
+def ramp(previous: VelocityCommand, target: VelocityCommand,
+         acceleration: tuple[float, float, float] | None, step_time: float) -> VelocityCommand:
+    """The command of the next step: ``target`` approached from ``previous`` by at most
+    ``acceleration * step_time`` per component ([m/s², m/s², rad/s²]; None: no limit).
+
+    Starting at full speed from a standstill is what topples a fast walk: the first steps put
+    the ZMP far ahead before the CoM moves (0.28 m/s falls on the second step without a ramp).
+    """
+    if acceleration is None:
+        return target
+    out = []
+    for was, goal, limit in zip((previous.vx, previous.vy, previous.wz),
+                                (target.vx, target.vy, target.wz), acceleration, strict=True):
+        change = limit * step_time
+        out.append(was + min(max(goal - was, -change), change))
+    return VelocityCommand(*out)
+
+
 def body_pose(left: FootPose, right: FootPose) -> FootPose:
     """Frame midway between the soles, heading the mean of their yaws."""
     yaw = wrap_angle(right.yaw + 0.5 * wrap_angle(left.yaw - right.yaw))
@@ -94,15 +112,31 @@ def feet_aligned(left: FootPose, right: FootPose, width: float, tolerance: float
 
 def velocity_plan(left: FootPose, right: FootPose, command: VelocityCommand, count: int,
                   step_time: float, width: float, limits: StepLimits,
-                  first: str | None = None, close: bool = True) -> list[Footstep]:
+                  first: str | None = None, close: bool = True,
+                  acceleration: tuple[float, float, float] | None = None,
+                  start: VelocityCommand | None = None) -> list[Footstep]:
     """``count`` steps walking ``command`` from the feet ``left``/``right``, then (``close``)
-    a closing step that puts the feet side by side (if they are not already)."""
+    a closing step that puts the feet side by side (if they are not already).
+
+    With ``acceleration`` the steps ramp from ``start`` (default: standing) to ``command``
+    (:func:`ramp`) and, when ``close``, back down to zero before the closing step (the ramp
+    steps come on top of ``count``)."""
     feet = {"l": left, "r": right}
     lead = command.vy if abs(command.vy) > 1e-6 else command.wz
     side = first or ("r" if lead < 0 else "l")
-    steps = []
+    current = start or VelocityCommand()
+    commands = []
     for _ in range(count):
-        step, _ = next_step(side, feet["l"], feet["r"], command, step_time, width, limits)
+        current = ramp(current, command, acceleration, step_time)
+        commands.append(current)
+    if close and acceleration is not None:
+        while not current.is_zero():
+            current = ramp(current, VelocityCommand(), acceleration, step_time)
+            if not current.is_zero():
+                commands.append(current)
+    steps = []
+    for stepped in commands:
+        step, _ = next_step(side, feet["l"], feet["r"], stepped, step_time, width, limits)
         steps.append(step)
         feet[side] = step.pose
         side = other(side)
@@ -112,15 +146,31 @@ def velocity_plan(left: FootPose, right: FootPose, command: VelocityCommand, cou
 
 
 def chain_plans(left: FootPose, right: FootPose, segments: list[tuple[VelocityCommand, int]],
-                step_time: float, width: float, limits: StepLimits) -> list[Footstep]:
-    """One plan through several (command, step count) segments, closed at the end."""
+                step_time: float, width: float, limits: StepLimits,
+                acceleration: tuple[float, float, float] | None = None) -> list[Footstep]:
+    """One plan through several (command, step count) segments, closed at the end; with
+    ``acceleration`` each segment ramps from the previous one's command (:func:`ramp`)."""
     feet = {"l": left, "r": right}
     steps: list[Footstep] = []
+    previous = VelocityCommand()
     for i, (command, count) in enumerate(segments):
         first = None if not steps else other(steps[-1].side)
         part = velocity_plan(feet["l"], feet["r"], command, count, step_time, width, limits,
-                             first, close=i == len(segments) - 1)
+                             first, close=i == len(segments) - 1, acceleration=acceleration,
+                             start=previous)
         for step in part:
             feet[step.side] = step.pose
         steps += part
+        previous = command if acceleration is None or count == 0 else ramp_to(
+            previous, command, acceleration, step_time, count)
     return steps
+
+
+def ramp_to(previous: VelocityCommand, target: VelocityCommand,
+            acceleration: tuple[float, float, float], step_time: float,
+            count: int) -> VelocityCommand:
+    """The command reached after ``count`` ramped steps from ``previous`` towards ``target``."""
+    current = previous
+    for _ in range(count):
+        current = ramp(current, target, acceleration, step_time)
+    return current

@@ -58,6 +58,7 @@ from nao_walking.velocity_steps import (
     closing_step,
     feet_aligned,
     next_step,
+    ramp,
 )
 from nao_walking.whole_body import WholeBodyPosture, keyframe_posture
 
@@ -203,6 +204,7 @@ class WalkController:
         self._blend_t0 = sensors.time
         self._blend_duration = max(blend_duration, 0.0)
         self.velocity: VelocityCommand | None = None
+        self._step_commands: dict[int, VelocityCommand] = {}  # schedule index -> ramped command
         self._plan_targets: dict[int, FootPose] = {}
         self._relocated = -1
         self._waited: dict[int, float] = {}
@@ -249,6 +251,7 @@ class WalkController:
         if reason:
             return reason
         self.schedule = GaitSchedule(self.params.gait, now, left, right, list(steps))
+        self._step_commands = {}
         self._plan_targets = {i: step.pose for i, step in enumerate(steps)}
         self._relocated = -1
         self._waited = {}
@@ -274,6 +277,7 @@ class WalkController:
             if now >= self.schedule.end_time:
                 left, right = self.schedule.end_feet
                 self.schedule = GaitSchedule(self.params.gait, now, left, right)
+                self._step_commands = {}
                 self._plan_targets = {}
                 self._relocated = -1
                 self._waited = {}
@@ -309,13 +313,27 @@ class WalkController:
                 swing = "r" if lead < 0 else "l"
             else:
                 swing = "r" if last == "l" else "l"
-            step, _ = next_step(swing, left, right, command, self._step_time(),
-                                self._nominal_width(), self.params.limits)
-            self.schedule.append(step)
+            self._append_velocity_step(swing, command)
+
+    def _append_velocity_step(self, swing: str, command: VelocityCommand) -> None:
+        """Append the next step towards ``command``, ramped from the last step's command."""
+        index = len(self.schedule.steps)
+        previous = self._step_commands.get(index - 1, VelocityCommand())
+        stepped = ramp(previous, command, self.params.velocity.acceleration, self._step_time())
+        left, right = self.schedule.end_feet
+        step, _ = next_step(swing, left, right, stepped, self._step_time(),
+                            self._nominal_width(), self.params.limits)
+        self.schedule.append(step)
+        self._step_commands[index] = stepped
 
     def _finish_velocity_walk(self, now: float) -> None:
         keep = self.schedule.first_replaceable_step(now)
         self.schedule.truncate(keep)
+        # Slow down at the acceleration limit, then close the feet.
+        while (self.schedule.steps and not self._step_commands.get(
+                len(self.schedule.steps) - 1, VelocityCommand()).is_zero(0.01)):
+            last = self.schedule.steps[-1].side
+            self._append_velocity_step("r" if last == "l" else "l", VelocityCommand())
         left, right = self.schedule.end_feet
         width = self._nominal_width()
         if self.schedule.steps and not feet_aligned(left, right, width):

@@ -145,7 +145,7 @@ def test_cmd_vel_walks_and_bad_velocities_stop_safely(ros_node, tmp_path):
         assert wait_until(lambda: states and truths and pub.get_subscription_count() > 0, 60.0)
         assert wait_until(lambda: states[-1].header.stamp.sec >= 2, 60.0)
         start = truths[-1].pose.pose.position
-        drive(0.5, 4.0)  # clipped to the 0.1 m/s limit
+        drive(0.5, 4.0)  # clipped to the 0.25 m/s limit, reached at 0.25 m/s² per step
         assert any(s.phase == 2 for s in states[-200:])
         drive(math.nan, 0.2)  # NaN: stop
         assert wait_until(lambda: states[-1].phase == PHASE_STANDING, 60.0)
@@ -154,4 +154,4 @@ def test_cmd_vel_walks_and_bad_velocities_stop_safely(ros_node, tmp_path):
         end = truths[-1].pose.pose.position
         assert all(s.phase != 4 for s in states)  # never FALLEN
     moved = end.x - start.x
-    assert 0.1 < moved < 0.6, f"moved {moved:.2f} m"  # about 4 s at <= 0.1 m/s
+    assert 0.4 < moved < 1.2, f"moved {moved:.2f} m"  # about 4 s at <= 0.25 m/s, then slowing

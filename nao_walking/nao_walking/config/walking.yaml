@@ -8,7 +8,7 @@ walking:
     gait: {step_duration: 0.3, transfer_duration: 0.05, start_duration: 0.5, stop_duration: 0.5,
       swing_height: 0.012, travel_delay: 0.0, zmp_offset_x: 0.015, zmp_offset_inward: 0.0}
     limits: {max_forward: 0.1, max_backward: 0.06, min_width: 0.088, max_width: 0.2,
-      max_turn_out: 0.5, max_turn_in: 0.15, max_step_height: 0.05, max_swing_height: 0.06,
+      max_turn_out: 0.7, max_turn_in: 0.15, max_step_height: 0.05, max_swing_height: 0.06,
       foot_clearance: 0.008}
     preview: {solver: lqr, horizon: 1.0, zmp_weight: 1.0, jerk_weight: 1.0e-06, constrain_zmp: false,
       zmp_margin: 0.015}
@@ -29,8 +29,8 @@ walking:
       max_correction: 0.15
     estimator: {velocity_filter: 0.03}
     fall: {max_tilt: 0.6, min_height: 0.2, fallen_stiffness: 0.2}
-    velocity: {max_forward: 0.1, max_backward: 0.06, max_lateral: 0.05, max_turn: 0.4,
-      steps_ahead: 3, timeout: 0.5}
+    velocity: {max_forward: 0.25, max_backward: 0.15, max_lateral: 0.1, max_turn: 1.0,
+      steps_ahead: 3, timeout: 0.5, acceleration: [0.25, 0.25, 1.5]}
     cpg: {period: 0.7, lift: 0.1, push: 0.0, lateral: 0.12, max_swing: 0.12, ramp: 1.0}
     odom_frame: odom
     base_frame: base_link

@@ -18,8 +18,10 @@ from nao_walking.footsteps import (
 from nao_walking.gait import nominal_feet
 from nao_walking.velocity_steps import (
     VelocityCommand,
+    chain_plans,
     feet_aligned,
     next_step,
+    ramp,
     sanitize_velocity,
     velocity_plan,
 )
@@ -43,7 +45,7 @@ def test_reachable_step_passes_and_limits_are_named():
     assert "forward" in LIMITS.check("r", RIGHT, FootPose(0.15, 0.05, 0.0))
     assert "backward" in LIMITS.check("r", RIGHT, FootPose(-0.1, 0.05, 0.0))
     assert "width" in LIMITS.check("r", RIGHT, FootPose(0.0, 0.25, 0.0))
-    assert "turn" in LIMITS.check("r", RIGHT, FootPose(0.0, 0.05, 0.7))
+    assert "turn" in LIMITS.check("r", RIGHT, FootPose(0.0, 0.05, 0.8))
     assert "inward" in LIMITS.check("r", RIGHT, FootPose(0.0, 0.05, -0.3))
     assert "non-finite" in LIMITS.check("r", RIGHT, FootPose(math.nan, 0.05, 0.0))
 
@@ -119,3 +121,33 @@ def test_velocity_plans_respect_the_limits_and_end_aligned():
         for step in steps:
             feet[step.side] = step.pose
         assert feet_aligned(feet["l"], feet["r"], 0.1)
+
+
+def test_ramp_limits_the_change_per_step_in_each_component():
+    previous, target = VelocityCommand(0.1, 0.0, 0.5), VelocityCommand(0.3, -0.2, 0.5)
+    stepped = ramp(previous, target, (0.2, 0.1, 1.0), 0.35)
+    assert (stepped.vx, stepped.vy, stepped.wz) == pytest.approx((0.17, -0.035, 0.5))
+    assert ramp(previous, target, None, 0.35) == target
+    near = VelocityCommand(0.29, -0.19, 0.5)
+    assert ramp(near, target, (0.2, 0.1, 1.0), 0.35) == pytest.approx(target)
+
+
+def test_ramped_plan_speeds_up_and_slows_down_before_closing():
+    accel = (0.25, 0.25, 1.5)
+    steps = velocity_plan(LEFT, RIGHT, VelocityCommand(0.25), 10, 0.35, 0.1, LIMITS,
+                          acceleration=accel)
+    assert validate_plan(steps, LEFT, RIGHT, LIMITS) == ""
+    advance = np.diff([LEFT.x] + [s.pose.x for s in steps])
+    # stance-relative advance of each step: 0.0875 m per step at 0.25 m/s, reached in 3 steps
+    relative = [steps[0].pose.x - RIGHT.x] + [b.pose.x - a.pose.x
+                                              for a, b in zip(steps, steps[1:], strict=False)]
+    assert relative[0] == pytest.approx(0.25 * 0.35 * 0.35)
+    assert relative[0] < relative[1] < relative[2] == pytest.approx(0.0875)
+    assert relative[-2] < 0.0875 and len(steps) > 10  # the slow-down steps come on top
+    assert advance.sum() > 0
+    # chained segments ramp from one command to the next, not from standstill
+    chained = chain_plans(LEFT, RIGHT, [(VelocityCommand(0.25), 6), (VelocityCommand(0.1), 4)],
+                          0.35, 0.1, LIMITS, acceleration=accel)
+    assert validate_plan(chained, LEFT, RIGHT, LIMITS) == ""
+    sixth = chained[6].pose.x - chained[5].pose.x
+    assert sixth == pytest.approx(0.25 * 0.35 - 0.25 * 0.35 * 0.35, abs=1e-9)
