@@ -1,8 +1,9 @@
 """``nao mission [MISSION] [--world W] [--duration S] [-o RUNS]``: run a scripted mission.
 
-MISSION is a mission file or the name of a shipped one (default: ``default``). The run folder
-(bag, logs, scene.png, report.md) is printed at the end; the exit code is 0 only when the
-mission completed without a fall.
+MISSION is a mission file or the name of a shipped one (default: ``default``, which stands,
+walks a 2 m course with a turn and stands again; ``stand`` only stands). The run folder (bag,
+logs, scene.png, path.png and zmp_com.png for walks, report.md) is printed at the end; the exit
+code is 0 only when every step succeeded without a fall.
 """
 
 from __future__ import annotations
@@ -18,7 +19,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("mission", nargs="?", default="default",
                         help="mission file or shipped mission name (default: default)")
     parser.add_argument("--world", help="override the mission's world")
-    parser.add_argument("--duration", type=float, help="override the duration [s of sim time]")
+    parser.add_argument("--duration", type=float,
+                        help="override the duration [s of sim time] of a mission without steps")
     parser.add_argument("-o", "--output", default="runs",
                         help="folder for the run folders (default: runs)")
     parser.set_defaults(func=run)
@@ -37,6 +39,9 @@ def run(args: argparse.Namespace) -> int:
         if args.duration is not None:
             if not args.duration > 0:
                 raise CliError("--duration must be positive")
+            if mission.steps:
+                raise CliError(f"--duration applies to missions without steps; mission "
+                               f"'{mission.name}' has {len(mission.steps)} (edit its steps)")
             mission = dataclasses.replace(mission, duration=args.duration)
         summary = run_mission(mission, args.output)
     except (MissionError, SystemFileError) as error:

@@ -1,5 +1,7 @@
-"""Run a mission: bring up its system with a bag recorder, watch sim time until the mission's
-duration has passed, stop everything, then render the final state and write the report.
+"""Run a mission: bring up its system with a bag recorder, do the mission's steps in sim time
+(stand: let the sim time pass; walk: send the course's footstep plan to the walking node's
+``/execute_footsteps`` action and wait for the result), stop everything, then render the final
+state, measure and plot the walks from the bag, and write the report.
 
 The simulator starts physics only when ``/joint_states`` has enough subscribers
 (``wait_for_subscribers``), so the runner raises that count by one for its bag recorder: the
@@ -16,18 +18,39 @@ from pathlib import Path
 
 import rclpy
 from nav_msgs.msg import Odometry
+from rclpy.action import ActionClient
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from nao_bringup.bag.reader import BagError, read_messages, summarize
-from nao_bringup.mission_file import Mission, RunSummary, TopicCount, new_run_dir, write_run_files
+from nao_bringup.mission_course import (
+    CourseError,
+    flatten_parameters,
+    flatten_params_file,
+    walk_params,
+)
+from nao_bringup.mission_file import (
+    Mission,
+    MissionError,
+    RunSummary,
+    StandStep,
+    TopicCount,
+    WalkPlan,
+    WalkResult,
+    new_run_dir,
+    plan_walks,
+    write_run_files,
+)
 from nao_bringup.orchestrator.system import OrchestratorError, System
 from nao_bringup.system_file import NodeSpec, SystemSpec, load_system_file
-from nao_msgs.msg import SimStatus
+from nao_msgs.action import ExecuteFootsteps
+from nao_msgs.msg import FootstepPlan, SimStatus, WalkingState
 
 SIM_NODE = "sim"
+WALKING_NODE = "walking"
+ACTION = "/execute_footsteps"
 PROGRESS_PERIOD = 2.0  # s of wall time between progress lines
 
 
@@ -45,8 +68,12 @@ class _Monitor:
         self.first_tick_wall: float | None = None
         self.last_tick_wall: float | None = None
         self.status: SimStatus | None = None
+        self.walking: WalkingState | None = None
+        self.current_step = 0  # of the running footstep plan (action feedback)
         self.node.create_subscription(Clock, "/clock", self._on_clock, 10)
         self.node.create_subscription(SimStatus, "/sim/status", self._on_status, 10)
+        self.node.create_subscription(WalkingState, "/walking/state", self._on_walking, 10)
+        self.action = ActionClient(self.node, ExecuteFootsteps, ACTION)
         self.thread = threading.Thread(target=self.executor.spin, daemon=True)
         self.thread.start()
 
@@ -61,6 +88,12 @@ class _Monitor:
     def _on_status(self, msg: SimStatus) -> None:
         self.status = msg
 
+    def _on_walking(self, msg: WalkingState) -> None:
+        self.walking = msg
+
+    def on_feedback(self, msg) -> None:
+        self.current_step = msg.feedback.current_step
+
     @property
     def wall_time(self) -> float:
         if self.first_tick_wall is None or self.last_tick_wall is None:
@@ -68,6 +101,7 @@ class _Monitor:
         return self.last_tick_wall - self.first_tick_wall
 
     def close(self) -> None:
+        self.action.destroy()
         self.executor.shutdown()
         self.thread.join(timeout=5.0)
         self.node.destroy_node()
@@ -82,9 +116,57 @@ def _inline_parameter(node: NodeSpec, name: str, default):
     return value
 
 
-def mission_system(mission: Mission, run_dir: Path) -> SystemSpec:
+def node_parameters(node: NodeSpec) -> dict:
+    """The dotted parameters the system file gives ``node`` (params files, then inline)."""
+    flat: dict = {}
+    for entry in node.parameters:
+        if isinstance(entry, dict):
+            flat.update(flatten_parameters(entry))
+        else:
+            flat.update(flatten_params_file(Path(entry).read_text(), node.name))
+    return flat
+
+
+def mission_plans(mission: Mission, spec: SystemSpec) -> tuple[list[WalkPlan], str]:
+    """The footstep plans of the mission's walks for the system's walking node, and the odom
+    frame it expects them in.
+
+    Raises:
+        MissionError: the mission walks but the system has no walking node, or a course the
+            node's limits refuse.
+    """
+    if not mission.walks:
+        return [], "odom"
+    try:
+        node = spec.node(WALKING_NODE)
+    except KeyError:
+        raise MissionError(f"mission '{mission.name}' walks, but system '{spec.name}' has no "
+                           f"node named '{WALKING_NODE}'") from None
+    try:
+        flat = node_parameters(node)
+        params = walk_params(flat)
+    except CourseError as error:
+        raise MissionError(str(error)) from None
+    return plan_walks(mission, params), str(flat.get("odom_frame", "odom"))
+
+
+def plan_message(plan: WalkPlan, frame: str) -> FootstepPlan:
+    """The ExecuteFootsteps plan of a walk."""
+    from nao_walking.conversions import footstep_to_msg
+    from nao_walking.footsteps import Footstep
+
+    msg = FootstepPlan(steps=[footstep_to_msg(s) for s in plan.footsteps],
+                       start_left=footstep_to_msg(Footstep("l", plan.start_left)),
+                       start_right=footstep_to_msg(Footstep("r", plan.start_right)),
+                       planner="mission course")
+    msg.header.frame_id = frame
+    return msg
+
+
+def mission_system(mission: Mission, run_dir: Path, spec: SystemSpec | None = None
+                   ) -> SystemSpec:
     """The mission's system file, with the world set on the simulator and a bag recorder."""
-    spec = load_system_file(mission.system)
+    spec = spec or load_system_file(mission.system)
     try:
         sim = spec.node(SIM_NODE)
     except KeyError:
@@ -105,29 +187,22 @@ def mission_system(mission: Mission, run_dir: Path) -> SystemSpec:
 
 def run_mission(mission: Mission, runs_root: str | Path = "runs",
                 progress: Callable[[str], None] = print) -> RunSummary:
-    """Run ``mission``; return what it measured (the run folder holds bag, logs, report)."""
+    """Run ``mission``; return what it measured (the run folder holds bag, logs, report).
+
+    Raises:
+        MissionError, SystemFileError: before anything starts, for a mission that cannot run.
+    """
+    spec = load_system_file(mission.system)
+    plans, frame = mission_plans(mission, spec)
     run_dir = new_run_dir(runs_root)
     summary = RunSummary(mission=mission, run_dir=run_dir)
-    system = System(mission_system(mission, run_dir), log_dir=run_dir / "logs",
+    system = System(mission_system(mission, run_dir, spec), log_dir=run_dir / "logs",
                     stream=True, echo_nodes=False)
     monitor = _Monitor()
     try:
         system.up()
-        deadline = time.monotonic() + mission.timeout
-        next_progress = time.monotonic()
-        while monitor.sim_time < mission.duration - 1e-9:
-            if time.monotonic() > deadline:
-                summary.error = f"timeout: {mission.timeout:g} s of wall time elapsed"
-                break
-            if system.failure is not None:
-                summary.error = str(system.failure)
-                break
-            if time.monotonic() >= next_progress:
-                progress(f"[mission] sim time {monitor.sim_time:6.2f} s of {mission.duration:g}")
-                next_progress += PROGRESS_PERIOD
-            time.sleep(0.05)
-        else:
-            summary.completed = True
+        _Steps(mission, summary, system, monitor, progress, {p.index: p for p in plans},
+               frame).run()
     except OrchestratorError as error:
         summary.error = str(error)
     finally:
@@ -139,10 +214,95 @@ def run_mission(mission: Mission, runs_root: str | Path = "runs",
     summary.fallen = bool(status and status.fallen)
     if mission.record:
         _summarize_bag(summary, mission)
+        if summary.walks:
+            _report_walks(summary)
     summary.files = sorted({*(str(p.relative_to(run_dir)) for p in run_dir.iterdir()),
                             "mission.yaml", "report.md"})
     write_run_files(summary)
     return summary
+
+
+class _Steps:
+    """The mission's steps, one after the other, in sim time."""
+
+    def __init__(self, mission: Mission, summary: RunSummary, system: System, monitor: _Monitor,
+                 progress: Callable[[str], None], plans: dict[int, WalkPlan], frame: str
+                 ) -> None:
+        self.mission, self.summary, self.system, self.monitor = mission, summary, system, monitor
+        self.progress, self.plans, self.frame = progress, plans, frame
+        self.deadline = time.monotonic() + mission.timeout
+        self.next_progress = time.monotonic()
+        self.label = ""
+
+    def run(self) -> None:
+        steps = self.mission.timeline
+        step_start = 0.0  # s of sim time
+        for index, step in enumerate(steps):
+            self.label = (f"step {index + 1}/{len(steps)} ({step.describe()})"
+                          if self.mission.steps else "")
+            if isinstance(step, StandStep):
+                target = step_start + step.seconds
+                ok = self.wait(lambda target=target: self.monitor.sim_time >= target - 1e-9)
+                step_start = target
+            else:
+                ok = self.walk(self.plans[index])
+                step_start = self.monitor.sim_time
+            if not ok:
+                return
+            self.summary.steps_done += 1
+        self.summary.completed = True
+
+    def wait(self, condition: Callable[[], bool], detail: Callable[[], str] = str) -> bool:
+        """Wait until ``condition()``; False (and the summary's error set) on timeout or when
+        the system failed."""
+        while not condition():
+            if time.monotonic() > self.deadline:
+                self.summary.error = f"timeout: {self.mission.timeout:g} s of wall time elapsed"
+                return False
+            if self.system.failure is not None:
+                self.summary.error = str(self.system.failure)
+                return False
+            if time.monotonic() >= self.next_progress:
+                total = f" of {self.mission.duration:g}" if not self.mission.steps else ""
+                where = f"{self.label}: " if self.label else ""
+                self.progress(f"[mission] {where}sim time {self.monitor.sim_time:6.2f} s"
+                              f"{total}{detail()}")
+                self.next_progress = max(self.next_progress + PROGRESS_PERIOD,
+                                         time.monotonic())
+            time.sleep(0.05)
+        return True
+
+    def walk(self, plan: WalkPlan) -> bool:
+        """Send the plan to the walking node and wait for its result."""
+        monitor, client = self.monitor, self.monitor.action
+        if not self.wait(lambda: client.server_is_ready() and monitor.walking is not None,
+                         lambda: f", waiting for {ACTION}"):
+            return False
+        result = WalkResult(plan, start_time=monitor.sim_time)
+        self.summary.walks.append(result)
+        monitor.current_step = 0
+        sent = client.send_goal_async(ExecuteFootsteps.Goal(plan=plan_message(plan, self.frame)),
+                                      feedback_callback=monitor.on_feedback)
+        if not self.wait(sent.done):
+            return False
+        handle = sent.result()
+        if handle is None or not handle.accepted:
+            result.message = "the walking node did not accept the goal"
+        else:
+            done = handle.get_result_async()
+            count = len(plan.footsteps)
+            if not self.wait(done.done, lambda: f", footstep {monitor.current_step + 1} of "
+                             f"{count}"):
+                result.steps_done = monitor.current_step  # the one in progress is not done
+                return False
+            answer = done.result().result
+            result.success, result.steps_done = bool(answer.success), int(answer.steps_done)
+            result.message = answer.message
+        result.end_time = monitor.sim_time
+        if not result.success:
+            self.summary.error = f"walk failed: {result.message}"
+            return False
+        return True
 
 
 def _summarize_bag(summary: RunSummary, mission: Mission) -> None:
@@ -163,6 +323,21 @@ def _summarize_bag(summary: RunSummary, mission: Mission) -> None:
     summary.final_torso_height = odom.pose.pose.position.z
     if mission.render and "/joint_states" in last:
         _render(summary, odom, deserialize_message(last["/joint_states"], JointState))
+
+
+def _report_walks(summary: RunSummary) -> None:
+    """Measure the walks and plot them from the bag."""
+    from nao_bringup.report.bag_tracks import load_run_data
+    from nao_bringup.report.walk_report import measure_walks, write_walk_plots
+
+    try:
+        data = load_run_data(summary.run_dir / "bag")
+    except BagError as error:
+        summary.error = summary.error or f"bag: {error}"
+        return
+    measure_walks(summary.walks, data)
+    summary.fallen = summary.fallen or any(w.metrics and w.metrics.fallen for w in summary.walks)
+    write_walk_plots(summary.run_dir, summary.walks, data, f"mission {summary.mission.name}")
 
 
 def _render(summary: RunSummary, odom: Odometry, joints: JointState) -> None:
