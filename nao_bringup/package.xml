@@ -11,7 +11,11 @@
   <exec_depend>nao_msgs</exec_depend>
   <exec_depend>nao_sim</exec_depend>
   <exec_depend>nao_description</exec_depend>
+  <exec_depend>nao_walking</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
+  <exec_depend>nao_common</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>

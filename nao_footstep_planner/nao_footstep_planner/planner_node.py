@@ -25,10 +25,10 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
 from nao_common.dataclass_params import from_flat, to_flat
+from nao_common.tf_tree import TransformTree, matrix, planar_pose
 from nao_footstep_planner.conversions import map_source, markers_msg, plan_msg, pose_2d
 from nao_footstep_planner.params import PlannerParams
 from nao_footstep_planner.planner import FootstepPlanner, PlanRequest, PlanResult
-from nao_footstep_planner.tf_tree import TransformTree, matrix, planar_pose
 from nao_msgs.msg import FootstepPlan, HeightMap
 from nao_msgs.srv import PlanFootsteps
 from tf2_msgs.msg import TFMessage

@@ -30,11 +30,12 @@ from nav_msgs.msg import Odometry
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from sensor_msgs.msg import Imu, JointState
 
 from nao_common.dataclass_params import from_flat, to_flat
+from nao_common.tf_tree import TransformTree, apply_planar, matrix
 from nao_msgs.action import ExecuteFootsteps
 from nao_msgs.msg import FootPressure, JointCommand, WalkingState
 from nao_walking import conversions as conv
@@ -44,6 +45,8 @@ from nao_walking.walk_controller import PHASE_FALLEN, PHASE_STANDING, WalkContro
 from tf2_msgs.msg import TFMessage
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+TF_STATIC_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 WARN_THROTTLE = 2.0  # s of wall time between repeated warnings
 
 
@@ -79,6 +82,10 @@ class WalkingNode(Node):
         self.create_subscription(FootPressure, "/foot_pressure",
                                  lambda m: self.on_sensor("pressure", m), QOS)
         self.create_subscription(Twist, "/cmd_vel", self.on_cmd_vel, QOS)
+        # Plans in another frame (e.g. map) are moved into odom by the static transforms
+        # (/tf is not read: its 100 Hz robot transforms would load the lockstep loop).
+        self.static_tf = TransformTree()
+        self.create_subscription(TFMessage, "/tf_static", self.on_tf_static, TF_STATIC_QOS)
         # Single-threaded: the action's execute coroutine awaits a future the tick completes.
         self.action = ActionServer(self, ExecuteFootsteps, "/execute_footsteps",
                                    self.execute, goal_callback=lambda _goal: GoalResponse.ACCEPT,
@@ -167,20 +174,46 @@ class WalkingNode(Node):
 
     # ----- footstep plans -------------------------------------------------------------------
 
+    def on_tf_static(self, msg: TFMessage) -> None:
+        for t in msg.transforms:
+            r, p = t.transform.rotation, t.transform.translation
+            try:
+                self.static_tf.set(t.header.frame_id, t.child_frame_id,
+                                   matrix((p.x, p.y, p.z), (r.x, r.y, r.z, r.w)))
+            except ValueError as error:
+                self._warn("tf_static", f"ignoring /tf_static {t.child_frame_id}: {error}")
+
+    def _plan_in_odom(self, frame: str, steps: list) -> tuple[list, str]:
+        """Steps of a plan in ``frame`` expressed in the odometry frame (or a reason why not)."""
+        frame = frame.lstrip("/")
+        if frame == self.odom_frame:
+            return steps, ""
+        if not frame:
+            return [], "plan has no frame_id"
+        try:
+            t_odom_frame = self.static_tf.lookup(self.odom_frame, frame)
+        except LookupError as error:
+            return [], (f"plan frame '{frame}' is not the odometry frame '{self.odom_frame}' "
+                        f"and /tf_static does not connect them ({error})")
+        moved = []
+        for step in steps:
+            x, y, yaw, z = apply_planar(t_odom_frame, step.pose.x, step.pose.y, step.pose.yaw,
+                                        step.pose.z)
+            moved.append(replace(step, pose=replace(step.pose, x=x, y=y, yaw=yaw, z=z)))
+        return moved, ""
+
     async def execute(self, goal_handle) -> ExecuteFootsteps.Result:
         """Validate and start a plan; the result is completed by the tick callback."""
         plan = goal_handle.request.plan
         result = ExecuteFootsteps.Result()
         reason = ""
-        if plan.header.frame_id != self.odom_frame:
-            reason = (f"plan frame '{plan.header.frame_id}' is not the odometry frame "
-                      f"'{self.odom_frame}'")
         steps = []
+        try:
+            steps = [conv.footstep_from_msg(s) for s in plan.steps]
+        except conv.ConversionError as error:
+            reason = f"step {len(steps)}: {error}"
         if not reason:
-            try:
-                steps = [conv.footstep_from_msg(s) for s in plan.steps]
-            except conv.ConversionError as error:
-                reason = f"step {len(steps)}: {error}"
+            steps, reason = self._plan_in_odom(plan.header.frame_id, steps)
         if not reason and not self.controller.started:
             reason = "no sensor data yet"
         if not reason and self._goal is not None:

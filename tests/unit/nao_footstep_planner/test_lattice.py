@@ -12,7 +12,6 @@ from nao_footstep_planner.geometry import LEFT, RIGHT
 from nao_footstep_planner.lattice import Lattice
 from nao_footstep_planner.params import PlannerParams
 from nao_footstep_planner.terrain import MapSource, TerrainHeight
-from nao_footstep_planner.tf_tree import TransformTree, matrix, planar_pose
 
 
 def feet_overlap_by_sampling(step, params: PlannerParams) -> bool:
@@ -78,18 +77,3 @@ def test_inverse_height_map_of_a_step():
     terrain.heights[iy + sweep.rows, ix + sweep.cols] = 0.02
     checker._hmax = None
     assert not checker.transition_ok(ix, iy, 0.0, sweep)
-
-
-def test_transform_tree_composes_chains():
-    tree = TransformTree()
-    tree.set("map", "odom", matrix((1.0, 0.0, 0.0), (0, 0, math.sin(0.25), math.cos(0.25))))
-    tree.set("odom", "base_link", matrix((0.5, 0.2, 0.3), (0, 0, 0, 1)))
-    tree.set("base_link", "l_sole", matrix((0.0, 0.05, -0.3), (0, 0, 0, 1)))
-    x, y, yaw, z = planar_pose(tree.lookup("map", "l_sole"))
-    c, s = math.cos(0.5), math.sin(0.5)
-    assert (x, y) == pytest.approx((1.0 + c * 0.5 - s * 0.25, s * 0.5 + c * 0.25))
-    assert yaw == pytest.approx(0.5) and z == pytest.approx(0.0)
-    back = tree.lookup("l_sole", "map") @ tree.lookup("map", "l_sole")
-    assert np.allclose(back, np.eye(4))
-    with pytest.raises(LookupError, match="no transform chain from 'r_sole' to 'map'"):
-        tree.lookup("map", "r_sole")

@@ -61,3 +61,22 @@ class TransformTree:
             raise LookupError(f"no transform chain from '{source}' to '{target}' "
                               f"(known frames: {known or 'none'})")
         return np.linalg.inv(t_root_target) @ t_root_source
+
+
+def quaternion_from_rpy(roll: float, pitch: float, yaw: float
+                        ) -> tuple[float, float, float, float]:
+    """Unit quaternion (x, y, z, w) of R = Rz(yaw) Ry(pitch) Rx(roll) [rad] (ROS fixed-axis RPY)."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    return (sr * cp * cy - cr * sp * sy, cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy, cr * cp * cy + sr * sp * sy)
+
+
+def apply_planar(t: np.ndarray, x: float, y: float, yaw: float, z: float = 0.0
+                 ) -> tuple[float, float, float, float]:
+    """A planar pose (x, y, yaw, z) [m, rad] given in frame b, expressed in frame a by
+    ``t = T_a_b`` (the heading is turned by the yaw of ``t``; its tilt is ignored)."""
+    p = t @ np.array([x, y, z, 1.0])
+    turn = math.atan2(t[1, 0], t[0, 0])
+    return float(p[0]), float(p[1]), math.remainder(yaw + turn, 2 * math.pi), float(p[2])

@@ -1,0 +1,77 @@
+"""Static transform publisher: one fixed ``frame_id -> child_frame_id`` on ``/tf_static``.
+
+The counterpart of tf2_ros' ``static_transform_publisher`` (tf2_ros is not installable here).
+Until localization publishes ``map -> odom``, system files use it to place the odometry frame
+at the robot's spawn pose in the map.
+
+Parameters:
+    frame_id (str): parent frame, default ``map``.
+    child_frame_id (str): child frame, default ``odom``.
+    x, y, z (float): translation [m] of the child in the parent frame.
+    roll, pitch, yaw (float): rotation [rad], ROS fixed-axis RPY (R = Rz Ry Rx).
+
+Publishes ``/tf_static`` once (reliable, transient local, depth 1: late joiners get it).
+"""
+
+from __future__ import annotations
+
+import math
+
+import rclpy
+from geometry_msgs.msg import TransformStamped
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from nao_common.tf_tree import quaternion_from_rpy
+from tf2_msgs.msg import TFMessage
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class StaticTransformPublisher(Node):
+    def __init__(self) -> None:
+        super().__init__("static_transform_publisher")
+        parent = str(self.declare_parameter("frame_id", "map").value).lstrip("/")
+        child = str(self.declare_parameter("child_frame_id", "odom").value).lstrip("/")
+        values = {name: float(self.declare_parameter(name, 0.0).value)
+                  for name in ("x", "y", "z", "roll", "pitch", "yaw")}
+        bad = [name for name, value in values.items() if not math.isfinite(value)]
+        if bad or not parent or not child or parent == child:
+            raise ValueError(f"bad static transform '{parent}' -> '{child}'"
+                             + (f": non-finite {', '.join(bad)}" if bad else ""))
+        t = TransformStamped()
+        t.header.stamp = self.get_clock().now().to_msg()
+        t.header.frame_id, t.child_frame_id = parent, child
+        t.transform.translation.x = values["x"]
+        t.transform.translation.y = values["y"]
+        t.transform.translation.z = values["z"]
+        q = t.transform.rotation
+        q.x, q.y, q.z, q.w = quaternion_from_rpy(values["roll"], values["pitch"], values["yaw"])
+        self.publisher = self.create_publisher(TFMessage, "/tf_static", LATCHED)
+        self.publisher.publish(TFMessage(transforms=[t]))
+        self.get_logger().info(
+            f"{parent} -> {child}: ({values['x']:g}, {values['y']:g}, {values['z']:g}) m, "
+            f"rpy ({values['roll']:g}, {values['pitch']:g}, {values['yaw']:g}) rad")
+
+
+def main(args: list[str] | None = None) -> None:
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = StaticTransformPublisher()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as error:
+        print(f"static_transform_publisher: error: {error}")
+        raise SystemExit(2) from None
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,53 @@
+"""The static transform publisher over DDS: a late subscriber still gets the transform
+(transient local), with the rotation of the given RPY; bad parameters end the node with one
+error line."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import pytest
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from tf2_msgs.msg import TFMessage
+
+LATCHED = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def start(tmp_path, *params: str) -> subprocess.Popen[str]:
+    args = [sys.executable, "-m", "nao_bringup.static_transform_node", "--ros-args"]
+    for p in params:
+        args += ["-p", p]
+    return subprocess.Popen(args, cwd=tmp_path, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+
+
+def test_late_subscriber_gets_the_static_transform(ros_node, tmp_path):
+    node = start(tmp_path, "frame_id:=map", "child_frame_id:=odom", "x:=1.0", "y:=3.0",
+                 "yaw:=1.5707963")
+    try:
+        ros_node.spin_until(lambda: False, 2.0)  # published before anyone listens
+        received: list[TFMessage] = []
+        ros_node.create_subscription(TFMessage, "/tf_static", received.append, LATCHED)
+        assert ros_node.spin_until(lambda: received, 20.0), "no /tf_static"
+        t = received[0].transforms[0]
+        assert (t.header.frame_id, t.child_frame_id) == ("map", "odom")
+        assert (t.transform.translation.x, t.transform.translation.y) == (1.0, 3.0)
+        q = t.transform.rotation
+        assert (q.x, q.y) == (0.0, 0.0)
+        assert 2 * math.atan2(q.z, q.w) == pytest.approx(math.pi / 2, abs=1e-6)
+    finally:
+        node.terminate()
+        out, _ = node.communicate(timeout=20)
+    assert node.returncode == 0 and "Traceback" not in out
+
+
+def test_bad_parameters_give_one_error_line(tmp_path):
+    node = start(tmp_path, "frame_id:=map", "child_frame_id:=map")
+    out, _ = node.communicate(timeout=30)
+    assert node.returncode == 2
+    assert "static_transform_publisher: error: bad static transform 'map' -> 'map'" in out
+    assert "Traceback" not in out

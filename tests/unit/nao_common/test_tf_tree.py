@@ -1,0 +1,48 @@
+"""The minimal transform tree shared by the nodes that read /tf."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from nao_common.tf_tree import (
+    TransformTree,
+    apply_planar,
+    matrix,
+    planar_pose,
+    quaternion_from_rpy,
+)
+
+
+def test_transform_tree_composes_chains():
+    tree = TransformTree()
+    tree.set("map", "odom", matrix((1.0, 0.0, 0.0), (0, 0, math.sin(0.25), math.cos(0.25))))
+    tree.set("odom", "base_link", matrix((0.5, 0.2, 0.3), (0, 0, 0, 1)))
+    tree.set("base_link", "l_sole", matrix((0.0, 0.05, -0.3), (0, 0, 0, 1)))
+    x, y, yaw, z = planar_pose(tree.lookup("map", "l_sole"))
+    c, s = math.cos(0.5), math.sin(0.5)
+    assert (x, y) == pytest.approx((1.0 + c * 0.5 - s * 0.25, s * 0.5 + c * 0.25))
+    assert yaw == pytest.approx(0.5) and z == pytest.approx(0.0)
+    back = tree.lookup("l_sole", "map") @ tree.lookup("map", "l_sole")
+    assert np.allclose(back, np.eye(4))
+    with pytest.raises(LookupError, match="no transform chain from 'r_sole' to 'map'"):
+        tree.lookup("map", "r_sole")
+
+
+def test_quaternion_from_rpy_matches_the_rotation_matrix():
+    from scipy.spatial.transform import Rotation
+
+    for rpy in [(0.0, 0.0, 0.0), (0.1, -0.4, 2.5), (-1.2, 0.3, -0.7)]:
+        expected = Rotation.from_euler("xyz", rpy).as_quat()  # extrinsic x, y, z = ROS RPY
+        q = np.array(quaternion_from_rpy(*rpy))
+        assert min(np.abs(q - expected).max(), np.abs(q + expected).max()) < 1e-12
+
+
+def test_apply_planar_moves_and_turns_a_pose():
+    t = matrix((1.0, 2.0, 0.1), quaternion_from_rpy(0.0, 0.0, math.pi / 2))
+    x, y, yaw, z = apply_planar(t, 1.0, 0.0, 0.3, 0.02)
+    assert (x, y, yaw, z) == pytest.approx((1.0, 3.0, 0.3 + math.pi / 2, 0.12))
+    back = apply_planar(np.linalg.inv(t), x, y, yaw, z)
+    assert back == pytest.approx((1.0, 0.0, 0.3, 0.02))
