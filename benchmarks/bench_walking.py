@@ -30,7 +30,7 @@ from nao_walking.params import WalkParams
 from nao_walking.preview_lqr import LqrPreview
 from nao_walking.preview_qp import QpPreview, ZmpRegion
 from nao_walking.sim_walk import SimWalk, WalkRecord
-from nao_walking.velocity_steps import VelocityCommand, chain_plans
+from nao_walking.velocity_steps import VelocityCommand, chain_plans, sanitize_velocity
 from nao_walking.walk_controller import PHASE_SINGLE_SUPPORT
 
 RESULTS = Path(__file__).resolve().parent / "results" / "walking.json"
@@ -76,32 +76,60 @@ def speed_sweep(axis: str, values: list[float], steps: int) -> dict[str, object]
         torso = np.array(record.torso_truth)
         travelled = (np.unwrap(torso[:, 2])[-1] - torso[0, 2] if axis == "wz" else
                      float(np.hypot(*(torso[-1, :2] - torso[0, :2]))))
-        walking_time = len(plan) * (params.gait.step_duration + params.gait.transfer_duration)
+        step_time = params.gait.step_duration + params.gait.transfer_duration
+        walking_time = len(plan) * step_time
+        # steady state: from the end of the acceleration ramp to the last full-speed step
+        limit = params.velocity.acceleration[{"vx": 0, "vy": 1, "wz": 2}[axis]]
+        ramp_steps = math.ceil(value / (limit * step_time) - 1e-9)
+        start = record.times[-1] - duration + params.gait.start_duration
+        window = (start + ramp_steps * step_time, start + steps * step_time)
         row = summary(plan, record, duration) | {
-            "command": value, "measured": round(travelled / walking_time, 4)}
+            "command": value, "measured": round(travelled / walking_time, 4),
+            "measured_steady": round(steady_speed(record, axis, window), 4)}
         rows.append(row)
         if not record.fell and record.max_landing_error()[0] < 0.05:
             best = row
     return {"runs": rows, "best_without_fall": best}
 
 
+def steady_speed(record: WalkRecord, axis: str, window: tuple[float, float]) -> float:
+    """Mean ground-truth speed [m/s or rad/s] of the torso over a sim-time window, averaged
+    over whole steps (the body sways within a step)."""
+    times = np.array(record.times)
+    torso = np.array(record.torso_truth)
+    a, b = (int(np.searchsorted(times, t)) for t in window)
+    if b <= a:
+        return float("nan")
+    if axis == "wz":
+        moved = float(np.unwrap(torso[:, 2])[b] - np.unwrap(torso[:, 2])[a])
+    else:
+        moved = float(np.hypot(*(torso[b, :2] - torso[a, :2])))
+    return moved / (times[b] - times[a])
+
+
 def random_plans(count: int, seed: int) -> dict[str, object]:
-    """Falls over ``count`` random feasible plans (2-3 random velocity segments each)."""
+    """Falls over ``count`` random feasible plans (2-3 random velocity segments each): each
+    component drawn from its limits, the command then clipped as the walking node clips
+    /cmd_vel (``sanitize_velocity``: onto the combined-limit ellipsoid)."""
     rng = np.random.default_rng(seed)
     v = WalkParams().velocity
     falls, errors, rows = 0, [], []
     for i in range(count):
         segments = []
         for _ in range(int(rng.integers(2, 4))):
-            command = VelocityCommand(float(rng.uniform(-v.max_backward, v.max_forward)),
-                                      float(rng.uniform(-v.max_lateral, v.max_lateral)),
-                                      float(rng.uniform(-v.max_turn, v.max_turn)))
+            command, _ = sanitize_velocity(float(rng.uniform(-v.max_backward, v.max_forward)),
+                                           float(rng.uniform(-v.max_lateral, v.max_lateral)),
+                                           float(rng.uniform(-v.max_turn, v.max_turn)),
+                                           v.max_forward, v.max_backward, v.max_lateral,
+                                           v.max_turn)
             segments.append((command, int(rng.integers(4, 9))))
         plan, record, duration = run_plan(segments)
         falls += record.fell
         errors.append(record.max_landing_error()[0])
         rows.append({"plan": i, "steps": len(plan), "fell": record.fell,
-                     "max_landing_error_m": round(errors[-1], 4)})
+                     "max_landing_error_m": round(errors[-1], 4),
+                     "commands": [[round(c.vx, 3), round(c.vy, 3), round(c.wz, 3)]
+                                  for c, _ in segments]})
     return {"plans": count, "falls": falls, "median_max_landing_error_m":
             round(float(np.median(errors)), 4), "worst_landing_error_m": round(max(errors), 4),
             "runs": rows}

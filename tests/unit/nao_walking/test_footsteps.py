@@ -91,8 +91,18 @@ def test_validate_plan_reports_the_bad_step():
 def test_sanitize_velocity():
     command, warning = sanitize_velocity(math.nan, 0.0, 0.0, 0.1, 0.05, 0.05, 0.4)
     assert command.is_zero() and "non-finite" in warning
+    # each component alone reaches its limit
+    command, warning = sanitize_velocity(1.0, 0.0, 0.0, 0.1, 0.05, 0.05, 0.4)
+    assert (command.vx, command.vy, command.wz) == (0.1, 0.0, 0.0) and "clipped" in warning
+    command, _ = sanitize_velocity(-1.0, 0.0, 0.0, 0.1, 0.05, 0.05, 0.4)
+    assert command.vx == -0.05
+    # combinations are scaled onto the ellipsoid, keeping their direction
     command, warning = sanitize_velocity(1.0, -1.0, 2.0, 0.1, 0.05, 0.05, 0.4)
-    assert (command.vx, command.vy, command.wz) == (0.1, -0.05, 0.4) and "clipped" in warning
+    assert (command.vx, command.vy, command.wz) == pytest.approx(
+        (0.1 / math.sqrt(3), -0.05 / math.sqrt(3), 0.4 / math.sqrt(3))) and "clipped" in warning
+    command, _ = sanitize_velocity(0.08, 0.0, 0.3, 0.1, 0.05, 0.05, 0.4)
+    assert (command.vx / 0.1) ** 2 + (command.wz / 0.4) ** 2 == pytest.approx(1.0)
+    assert command.wz / command.vx == pytest.approx(0.3 / 0.08)
     command, warning = sanitize_velocity(0.05, 0.0, 0.1, 0.1, 0.05, 0.05, 0.4)
     assert warning == "" and command == VelocityCommand(0.05, 0.0, 0.1)
 
