@@ -16,6 +16,9 @@ from dataclasses import dataclass
 
 from nao_walking.footsteps import FootPose, Footstep, StepLimits, other, side_sign, wrap_angle
 
+LIMIT_NORM = 1.5
+"""Exponent p of the combined velocity limit (see :func:`sanitize_velocity`)."""
+
 
 @dataclass(frozen=True)
 class VelocityCommand:
@@ -36,11 +39,13 @@ def sanitize_velocity(vx: float, vy: float, wz: float, max_forward: float,
     """Clip a velocity command into the walking limits; non-finite components make it zero.
 
     Each component is clipped to its own limit, then the command is scaled down onto the
-    ellipsoid ``(vx / v_x,max)² + (vy / v_y,max)² + (wz / ω_max)² <= 1`` (v_x,max is
-    ``max_forward`` or ``max_backward`` by the sign of vx): any one component may reach its
-    limit alone, combinations may not. Measured: over 50 random plans with the components drawn
-    from the box, every fall had a command outside the ellipsoid (norm 1.07-1.51) and none
-    inside it (``benchmarks/bench_walking.py``).
+    surface ``|vx / v_x,max|^p + |vy / v_y,max|^p + |wz / ω_max|^p <= 1`` with p = 1.5 (v_x,max
+    is ``max_forward`` or ``max_backward`` by the sign of vx): any one component may reach its
+    limit alone, combinations may not. Measured (``benchmarks/bench_walking.py``, 50 random
+    plans with the components drawn from the box): 12 falls unclipped, all with a command of
+    2-norm 1.07-1.51; clipped onto the 2-norm ellipsoid, 1 fall (a command on its surface:
+    0.19 m/s with 0.65 rad/s); p = 1.5 also cuts that corner and keeps e.g. 0.2 m/s with
+    0.4 rad/s, which walks.
 
     Returns:
         (command, warning): ``warning`` is empty when nothing was changed.
@@ -50,8 +55,9 @@ def sanitize_velocity(vx: float, vy: float, wz: float, max_forward: float,
     cx = min(max(vx, -max_backward), max_forward)
     cy = min(max(vy, -max_lateral), max_lateral)
     cw = min(max(wz, -max_turn), max_turn)
-    norm = math.sqrt((cx / (max_forward if cx >= 0 else max_backward)) ** 2
-                     + (cy / max_lateral) ** 2 + (cw / max_turn) ** 2)
+    norm = (abs(cx / (max_forward if cx >= 0 else max_backward)) ** LIMIT_NORM
+            + abs(cy / max_lateral) ** LIMIT_NORM
+            + abs(cw / max_turn) ** LIMIT_NORM) ** (1.0 / LIMIT_NORM)
     if norm > 1.0:
         cx, cy, cw = cx / norm, cy / norm, cw / norm
     clipped = VelocityCommand(cx, cy, cw)

@@ -96,12 +96,13 @@ def test_sanitize_velocity():
     assert (command.vx, command.vy, command.wz) == (0.1, 0.0, 0.0) and "clipped" in warning
     command, _ = sanitize_velocity(-1.0, 0.0, 0.0, 0.1, 0.05, 0.05, 0.4)
     assert command.vx == -0.05
-    # combinations are scaled onto the ellipsoid, keeping their direction
+    # combinations are scaled onto the 1.5-norm surface, keeping their direction
     command, warning = sanitize_velocity(1.0, -1.0, 2.0, 0.1, 0.05, 0.05, 0.4)
+    scale = 3 ** (-1 / 1.5)
     assert (command.vx, command.vy, command.wz) == pytest.approx(
-        (0.1 / math.sqrt(3), -0.05 / math.sqrt(3), 0.4 / math.sqrt(3))) and "clipped" in warning
+        (0.1 * scale, -0.05 * scale, 0.4 * scale)) and "clipped" in warning
     command, _ = sanitize_velocity(0.08, 0.0, 0.3, 0.1, 0.05, 0.05, 0.4)
-    assert (command.vx / 0.1) ** 2 + (command.wz / 0.4) ** 2 == pytest.approx(1.0)
+    assert (command.vx / 0.1) ** 1.5 + (command.wz / 0.4) ** 1.5 == pytest.approx(1.0)
     assert command.wz / command.vx == pytest.approx(0.3 / 0.08)
     command, warning = sanitize_velocity(0.05, 0.0, 0.1, 0.1, 0.05, 0.05, 0.4)
     assert warning == "" and command == VelocityCommand(0.05, 0.0, 0.1)
