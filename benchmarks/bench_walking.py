@@ -97,7 +97,7 @@ def steady_speed(record: WalkRecord, axis: str, window: tuple[float, float]) -> 
     over whole steps (the body sways within a step)."""
     times = np.array(record.times)
     torso = np.array(record.torso_truth)
-    a, b = (int(np.searchsorted(times, t)) for t in window)
+    a, b = (min(int(np.searchsorted(times, t)), len(times) - 1) for t in window)
     if b <= a:
         return float("nan")
     if axis == "wz":
