@@ -5,8 +5,10 @@ error line."""
 from __future__ import annotations
 
 import math
+import select
 import subprocess
 import sys
+import time
 
 import pytest
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -25,14 +27,29 @@ def start(tmp_path, *params: str) -> subprocess.Popen[str]:
                             stderr=subprocess.STDOUT, text=True)
 
 
+def wait_for_line(process: subprocess.Popen[str], text: str, timeout: float) -> bool:
+    """Read the process's output until a line contains ``text`` (False on timeout or exit)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        ready, _, _ = select.select([process.stdout], [], [], 0.5)
+        if ready:
+            line = process.stdout.readline()
+            if not line:
+                return False
+            if text in line:
+                return True
+    return False
+
+
 def test_late_subscriber_gets_the_static_transform(ros_node, tmp_path):
     node = start(tmp_path, "frame_id:=map", "child_frame_id:=odom", "x:=1.0", "y:=3.0",
                  "yaw:=1.5707963")
     try:
-        ros_node.spin_until(lambda: False, 2.0)  # published before anyone listens
+        # subscribe only after the transform was published (the node logs it): a late joiner
+        assert wait_for_line(node, "map -> odom", 60.0), "the node did not publish"
         received: list[TFMessage] = []
         ros_node.create_subscription(TFMessage, "/tf_static", received.append, LATCHED)
-        assert ros_node.spin_until(lambda: received, 20.0), "no /tf_static"
+        assert ros_node.spin_until(lambda: received, 60.0), "no /tf_static"
         t = received[0].transforms[0]
         assert (t.header.frame_id, t.child_frame_id) == ("map", "odom")
         assert (t.transform.translation.x, t.transform.translation.y) == (1.0, 3.0)
