@@ -291,6 +291,43 @@ def test_interface_list_and_proto():
     assert yaml.safe_load(ok("interface", "proto", "std_srvs/srv/SetBool")) == {"data": False}
 
 
+# ------------------------------------------------------------------------------ actions
+
+
+@pytest.fixture(scope="module")
+def action_server() -> Iterator[HelperProcess]:
+    helper = start_helper("cli_action_server_node.py")
+    yield helper
+    helper.stop()
+
+
+def test_action_list_type_and_info(action_server):
+    listing, typed, info = ok_all(("action", "list", "-t"), ("action", "type", "/cli_fibonacci"),
+                                  ("action", "info", "/cli_fibonacci", "-t"))
+    assert "/cli_fibonacci [test_msgs/action/Fibonacci]" in listing.splitlines()
+    assert typed.strip() == "test_msgs/action/Fibonacci"
+    assert "Action servers: 1" in info
+    assert "    /cli_test_action_server [test_msgs/action/Fibonacci]" in info.splitlines()
+
+
+def test_action_send_goal_prints_feedback_and_result(action_server):
+    out = ok("action", "send_goal", "/cli_fibonacci", "test_msgs/action/Fibonacci",
+             "{order: 5}", "-f")
+    assert "Goal accepted with ID: " in out
+    assert out.count("Feedback:") >= 3  # terms 2..5, one every 0.2 s
+    last_feedback = out.rsplit("Feedback:\n", 1)[1].split("Result:", 1)[0]
+    assert yaml.safe_load(last_feedback) == {"sequence": [0, 1, 1, 2, 3, 5]}
+    result = out.split("Result:\n", 1)[1].split("Goal finished", 1)[0]
+    assert yaml.safe_load(result) == {"sequence": [0, 1, 1, 2, 3, 5]}
+    assert out.rstrip().endswith("Goal finished with status: SUCCEEDED")
+    aborted = nao("action", "send_goal", "/cli_fibonacci", "test_msgs/action/Fibonacci",
+                  "{order: -1}")
+    assert aborted.returncode == 1 and "Goal finished with status: ABORTED" in aborted.stdout
+    rejected = nao("action", "send_goal", "/cli_fibonacci", "test_msgs/action/Fibonacci",
+                   "{order: 50}")
+    assert rejected.returncode == 1 and "Goal was rejected." in rejected.stdout
+
+
 # ------------------------------------------------------------------------------ errors
 
 
@@ -308,6 +345,12 @@ def test_interface_list_and_proto():
     (["param", "get", "/no_such_node", "gain", "--timeout", "1"], "not found"),
     (["node", "info", "/no_such_node", "--timeout", "1"], "unable to find node"),
     (["interface", "show", "nao_msgs/msg/NoSuchType"], "unknown"),
+    (["action", "send_goal", "/no_such_action", "test_msgs/action/Fibonacci", "--timeout",
+      "1"], "not available"),
+    (["action", "send_goal", "/x", "test_msgs/action/Fibonacci", "{order: [}"],
+     "malformed YAML"),
+    (["action", "send_goal", "/x", "test_msgs/action/NoSuch"], "unknown"),
+    (["action", "type", "/no_such_action", "--timeout", "1"], "unknown action"),
 ])
 def test_user_errors_give_one_line_and_nonzero_exit(args, message):
     result = nao(*args)

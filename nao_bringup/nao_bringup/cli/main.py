@@ -14,7 +14,7 @@ import importlib
 import os
 import sys
 
-VERBS = ("topic", "service", "node", "interface", "param", "bag", "up", "mission")
+VERBS = ("topic", "service", "action", "node", "interface", "param", "bag", "up", "mission")
 
 
 class CliError(Exception):

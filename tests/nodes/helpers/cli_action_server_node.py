@@ -1,0 +1,55 @@
+"""Test helper node: a ``test_msgs/action/Fibonacci`` server on ``/cli_fibonacci``.
+
+Publishes one feedback per term (one every 0.2 s) and succeeds with the sequence; a negative
+order aborts, an order above 40 is rejected. Prints ``ready`` once the server exists.
+"""
+
+from __future__ import annotations
+
+import time
+
+import rclpy
+from rclpy.action import ActionServer, GoalResponse
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from test_msgs.action import Fibonacci
+
+
+class CliActionServer(Node):
+    def __init__(self) -> None:
+        super().__init__("cli_test_action_server")
+        self.server = ActionServer(self, Fibonacci, "cli_fibonacci", self.execute,
+                                   goal_callback=self.on_goal)
+
+    def on_goal(self, goal: Fibonacci.Goal) -> GoalResponse:
+        return GoalResponse.REJECT if goal.order > 40 else GoalResponse.ACCEPT
+
+    def execute(self, handle) -> Fibonacci.Result:
+        order = handle.request.order
+        if order < 0:
+            handle.abort()
+            return Fibonacci.Result()
+        sequence = [0, 1][:max(order, 0) + 1]
+        while len(sequence) <= order:
+            time.sleep(0.2)  # a term every 0.2 s: the client sees the feedback stream
+            sequence.append(sequence[-1] + sequence[-2])
+            handle.publish_feedback(Fibonacci.Feedback(sequence=sequence))
+        handle.succeed()
+        return Fibonacci.Result(sequence=sequence)
+
+
+def main() -> None:
+    rclpy.init(args=[])
+    node = CliActionServer()
+    print("ready", flush=True)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()
