@@ -29,5 +29,6 @@ string last_command_error
 # True when the torso is tilted more than 50 deg or lower than 0.2 m.
 bool fallen
 
-# Active contacts as "geom_a|geom_b" pairs (unnamed geoms as "body:<body name>").
+# Contact pairs "geom_a|geom_b" (unnamed geoms as "body:<body name>") active after any control
+# tick since the previous /sim/status message, sorted, each once.
 string[] contacts

@@ -3,9 +3,10 @@ that knows message layouts; no rclpy here (messages import without it)."""
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Point, Quaternion
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, PointCloud2, PointField
@@ -28,50 +29,67 @@ def ns_from_stamp(stamp: Time) -> int:
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
-def quaternion_to_msg(wxyz: np.ndarray) -> Quaternion:
-    return Quaternion(w=float(wxyz[0]), x=float(wxyz[1]), y=float(wxyz[2]), z=float(wxyz[3]))
-
-
 def clock_to_msg(stamp: Time) -> Clock:
     return Clock(clock=stamp)
 
 
 def joint_state_to_msg(names: tuple[str, ...], position: np.ndarray, velocity: np.ndarray,
-                       effort: np.ndarray, stamp: Time) -> JointState:
-    msg = JointState(name=list(names), position=position.tolist(), velocity=velocity.tolist(),
-                     effort=effort.tolist())
+                       effort: np.ndarray, stamp: Time, msg: JointState | None = None
+                       ) -> JointState:
+    """A ``JointState``; with ``msg``, that message is refilled in place and returned (the
+    simulator reuses one message per topic: constructors cost more than the data)."""
+    if msg is None:
+        msg = JointState()
     msg.header.stamp = stamp
+    msg.name = list(names)
+    msg.position = position.tolist()
+    msg.velocity = velocity.tolist()
+    msg.effort = effort.tolist()
     return msg
 
 
 def imu_to_msg(reading: ImuReading, stamp: Time, orientation_std: float,
                gyro_std: tuple[float, float, float],
-               accel_std: tuple[float, float, float]) -> Imu:
-    msg = Imu()
+               accel_std: tuple[float, float, float], msg: Imu | None = None) -> Imu:
+    """An ``Imu`` in frame ``imu`` with diagonal covariances from the noise standard
+    deviations; ``msg`` as in :func:`joint_state_to_msg`."""
+    if msg is None:
+        msg = Imu()
     msg.header.stamp = stamp
     msg.header.frame_id = IMU_FRAME
-    msg.orientation = quaternion_to_msg(reading.quaternion_wxyz)
-    w = reading.angular_velocity
-    a = reading.linear_acceleration
-    msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = map(float, w)
-    msg.linear_acceleration.x, msg.linear_acceleration.y, msg.linear_acceleration.z = map(
-        float, a)
-    msg.orientation_covariance = np.diag([orientation_std**2] * 3).reshape(-1)
-    msg.angular_velocity_covariance = np.diag(np.square(gyro_std)).reshape(-1)
-    msg.linear_acceleration_covariance = np.diag(np.square(accel_std)).reshape(-1)
+    o = msg.orientation
+    o.w, o.x, o.y, o.z = reading.quaternion_wxyz.tolist()
+    w, a = msg.angular_velocity, msg.linear_acceleration
+    w.x, w.y, w.z = reading.angular_velocity.tolist()
+    a.x, a.y, a.z = reading.linear_acceleration.tolist()
+    msg.orientation_covariance = _diagonal_covariance((orientation_std,) * 3)
+    msg.angular_velocity_covariance = _diagonal_covariance(tuple(gyro_std))
+    msg.linear_acceleration_covariance = _diagonal_covariance(tuple(accel_std))
     return msg
 
 
-def foot_pressure_to_msg(reading: PressureReading, stamp: Time,
-                         contact_threshold: float) -> FootPressure:
-    msg = FootPressure()
+@functools.lru_cache(maxsize=16)
+def _diagonal_covariance(std: tuple[float, float, float]) -> np.ndarray:
+    """Row-major 3 x 3 covariance of independent axes with standard deviations ``std``
+    (read-only: messages share it)."""
+    covariance = np.diag(np.square(std)).reshape(-1)
+    covariance.flags.writeable = False
+    return covariance
+
+
+def foot_pressure_to_msg(reading: PressureReading, stamp: Time, contact_threshold: float,
+                         msg: FootPressure | None = None) -> FootPressure:
+    """A ``FootPressure`` (a foot is in contact above ``contact_threshold`` N); ``msg`` as in
+    :func:`joint_state_to_msg`."""
+    if msg is None:
+        msg = FootPressure()
     msg.header.stamp = stamp
     msg.left = reading.left.astype(float)
     msg.right = reading.right.astype(float)
     msg.left_total = reading.left_total
     msg.right_total = reading.right_total
-    msg.left_cop = Point(x=float(reading.left_cop[0]), y=float(reading.left_cop[1]))
-    msg.right_cop = Point(x=float(reading.right_cop[0]), y=float(reading.right_cop[1]))
+    msg.left_cop.x, msg.left_cop.y = reading.left_cop.tolist()
+    msg.right_cop.x, msg.right_cop.y = reading.right_cop.tolist()
     msg.left_contact = reading.left_total > contact_threshold
     msg.right_contact = reading.right_total > contact_threshold
     return msg
@@ -98,17 +116,21 @@ def points_from_msg(msg: PointCloud2) -> np.ndarray:
     return raw.reshape(-1, msg.point_step // 4)[:, :3]
 
 
-def ground_truth_to_msg(truth: GroundTruth, stamp: Time) -> Odometry:
-    msg = Odometry()
+def ground_truth_to_msg(truth: GroundTruth, stamp: Time, msg: Odometry | None = None
+                        ) -> Odometry:
+    """The torso's pose in ``world`` and twist in ``base_link`` (no covariance: exact);
+    ``msg`` as in :func:`joint_state_to_msg`."""
+    if msg is None:
+        msg = Odometry()
     msg.header.stamp = stamp
     msg.header.frame_id = WORLD_FRAME
     msg.child_frame_id = BASE_FRAME
-    p = msg.pose.pose.position
-    p.x, p.y, p.z = map(float, truth.position)
-    msg.pose.pose.orientation = quaternion_to_msg(truth.quaternion_wxyz)
-    t = msg.twist.twist
-    t.linear.x, t.linear.y, t.linear.z = map(float, truth.linear_velocity)
-    t.angular.x, t.angular.y, t.angular.z = map(float, truth.angular_velocity)
+    pose, twist = msg.pose.pose, msg.twist.twist
+    p, o = pose.position, pose.orientation
+    p.x, p.y, p.z = truth.position.tolist()
+    o.w, o.x, o.y, o.z = truth.quaternion_wxyz.tolist()
+    twist.linear.x, twist.linear.y, twist.linear.z = truth.linear_velocity.tolist()
+    twist.angular.x, twist.angular.y, twist.angular.z = truth.angular_velocity.tolist()
     return msg
 
 

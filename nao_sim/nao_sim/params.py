@@ -31,7 +31,10 @@ class NoiseParams:
 
 @dataclass
 class DepthParams:
-    """Head-mounted depth sensor (ray cast with ``mj_multiRay`` from ``CameraDepth``)."""
+    """Head-mounted depth sensor (ray cast with ``mj_multiRay`` from ``CameraDepth``).
+
+    The node casts a frame only while ``/depth/points`` has a subscriber, in a worker thread:
+    frames arrive a few ticks after their tick's proprioception (stamped with their tick)."""
 
     width: int = 160  # pixels
     height: int = 120  # pixels
@@ -48,7 +51,8 @@ class CameraParams:
     name: str = "CameraTop"  # MJCF camera
     width: int = 320  # pixels
     height: int = 240  # pixels
-    rate: float = 0.0  # Hz of sim time; 0 disables the camera (rendering costs ~60 ms/frame)
+    rate: float = 0.0  # Hz of sim time; 0 disables the camera (rendering costs ~60 ms/frame,
+    # done only while the image or camera_info topic has a subscriber)
 
 
 @dataclass

@@ -1,7 +1,8 @@
 """Sensor models of the simulated NAO: IMU, foot FSRs, head depth sensor.
 
 All readings come from the MuJoCo state after a physics step; noise is zero-mean Gaussian,
-drawn from the simulation's seeded generator in a fixed order (so runs are reproducible).
+drawn from generators the simulation seeds, in a fixed order (so runs are reproducible).
+Model look-ups (sensor addresses, FSR positions, ray directions) happen once per model.
 """
 
 from __future__ import annotations
@@ -51,43 +52,66 @@ class PressureReading:
         return float(self.right.sum())
 
 
-def read_imu(model: mujoco.MjModel, data: mujoco.MjData, noise: NoiseParams,
-             rng: np.random.Generator) -> ImuReading:
+class ImuSensor:
     """The IMU: MuJoCo's gyro/accelerometer at the IMU sites, plus noise; the orientation
     estimate is the true orientation rotated by a small random rotation (NAO's IMU board
     fuses its own attitude estimate)."""
-    gyro = data.sensor("gyro").data + rng.normal(0.0, noise.gyro_std)
-    accel = data.sensor("accelerometer").data + rng.normal(0.0, noise.accel_std)
-    quat = data.sensor("orientation").data.copy()
-    if noise.orientation_std > 0:
-        perturbation = np.zeros(4)
-        mujoco.mju_axisAngle2Quat(perturbation, *_random_axis_angle(rng, noise.orientation_std))
-        mujoco.mju_mulQuat(quat, quat.copy(), perturbation)
-    return ImuReading(quat, gyro, accel)
+
+    def __init__(self, model: mujoco.MjModel, noise: NoiseParams) -> None:
+        self._gyro = _sensor_slice(model, "gyro")
+        self._accel = _sensor_slice(model, "accelerometer")
+        self._orientation = _sensor_slice(model, "orientation")
+        self._orientation_std = noise.orientation_std
+        # standard deviations of the 6 (or 9, with the orientation) normal draws of a reading
+        std = [*noise.gyro_std, *noise.accel_std]
+        if noise.orientation_std > 0:
+            std += [noise.orientation_std] * 3
+        self._std = np.array(std, dtype=float)
+
+    def read(self, data: mujoco.MjData, rng: np.random.Generator) -> ImuReading:
+        """One reading; draws 6 standard normals from ``rng`` (gyro x, y, z, accelerometer
+        x, y, z), 9 with orientation noise (then also a rotation vector in the IMU frame)."""
+        noise = rng.standard_normal(len(self._std)) * self._std
+        values = data.sensordata
+        gyro = values[self._gyro] + noise[0:3]
+        accel = values[self._accel] + noise[3:6]
+        quat = values[self._orientation].copy()
+        if self._orientation_std > 0:
+            mujoco.mju_quatIntegrate(quat, noise[6:9], 1.0)  # quat * exp(rotation vector)
+        return ImuReading(quat, gyro, accel)
 
 
-def _random_axis_angle(rng: np.random.Generator, std: float) -> tuple[np.ndarray, float]:
-    rotvec = rng.normal(0.0, std, 3)
-    angle = float(np.linalg.norm(rotvec))
-    axis = rotvec / angle if angle > 0 else np.array([1.0, 0.0, 0.0])
-    return axis, angle
+def _sensor_slice(model: mujoco.MjModel, name: str) -> slice:
+    sensor = model.sensor(name)
+    start = int(sensor.adr[0])
+    return slice(start, start + int(sensor.dim[0]))
 
 
-def read_foot_pressure(model: mujoco.MjModel, data: mujoco.MjData, noise: NoiseParams,
-                       rng: np.random.Generator) -> PressureReading:
+class FootPressureSensor:
     """FSR forces from MuJoCo touch sensors (normal contact force inside each FSR's site box;
     the four boxes tile the sole), with noise, clipped at 0. The CoP of a foot is the
     force-weighted mean of its FSR positions in the sole frame, as the NAO computes it."""
-    forces, cops = {}, {}
-    for side, names in FSR_NAMES.items():
-        f = np.array([data.sensor(n).data[0] for n in names])
-        if noise.fsr_std > 0:
-            f = np.maximum(f + rng.normal(0.0, noise.fsr_std, 4), 0.0)
-        forces[side] = f
-        positions = fsr_positions(model, side)
-        total = f.sum()
-        cops[side] = (f @ positions) / total if total > CONTACT_THRESHOLD else np.zeros(2)
-    return PressureReading(forces["left"], forces["right"], cops["left"], cops["right"])
+
+    def __init__(self, model: mujoco.MjModel, noise: NoiseParams) -> None:
+        self._std = noise.fsr_std
+        # touch sensor addresses, left foot then right foot, in FSR_NAMES order
+        self._address = np.array([int(model.sensor(n).adr[0])
+                                  for side in ("left", "right") for n in FSR_NAMES[side]])
+        self._positions = (fsr_positions(model, "left"), fsr_positions(model, "right"))
+
+    def read(self, data: mujoco.MjData, rng: np.random.Generator) -> PressureReading:
+        """One reading; draws 8 standard normals (left foot, then right) when enabled."""
+        forces = data.sensordata[self._address]
+        if self._std > 0:
+            forces = np.maximum(forces + self._std * rng.standard_normal(8), 0.0)
+        left, right = forces[:4], forces[4:]
+        return PressureReading(left, right, _cop(left, self._positions[0]),
+                               _cop(right, self._positions[1]))
+
+
+def _cop(forces: np.ndarray, positions: np.ndarray) -> np.ndarray:
+    total = forces.sum()
+    return (forces @ positions) / total if total > CONTACT_THRESHOLD else np.zeros(2)
 
 
 def fsr_positions(model: mujoco.MjModel, side: str) -> np.ndarray:
@@ -120,21 +144,24 @@ class DepthSensor:
                                (v + 0.5 - params.height / 2) / f,
                                np.ones_like(u, dtype=float)], axis=-1).reshape(-1, 3)
         self.directions = directions / np.linalg.norm(directions, axis=1, keepdims=True)
-        self.geom_id = np.zeros(len(self.directions), dtype=np.int32)
-        self.distance = np.zeros(len(self.directions))
+        self._directions32 = self.directions.astype(np.float32)
 
     def cast(self, data: mujoco.MjData, rng: np.random.Generator) -> np.ndarray:
-        """One frame: (N, 3) float32 points [m] in the optical frame."""
+        """One frame: (N, 3) float32 points [m] in the optical frame. Thread-safe for
+        different ``data`` (the outputs are per call; ``mj_multiRay`` releases the GIL)."""
         rotation = data.site_xmat[self.site].reshape(3, 3)
         world_directions = self.directions @ rotation.T
+        count = len(self.directions)
+        geom_id = np.empty(count, dtype=np.int32)
+        distance = np.empty(count)
         mujoco.mj_multiRay(self.model, data, data.site_xpos[self.site].copy(),
-                           world_directions.reshape(-1).copy(), DEPTH_GEOM_GROUPS, 1,
-                           self.head_body, self.geom_id, self.distance, None,
-                           len(self.directions), self.params.max_range)
-        distance = self.distance
-        valid = (self.geom_id >= 0) & (distance >= self.params.min_range) & (
+                           world_directions.reshape(-1), DEPTH_GEOM_GROUPS, 1,
+                           self.head_body, geom_id, distance, None, count,
+                           self.params.max_range)
+        valid = (geom_id >= 0) & (distance >= self.params.min_range) & (
             distance <= self.params.max_range)
-        ranges = distance[valid]
+        ranges = distance[valid].astype(np.float32)
         if self.depth_std > 0:
-            ranges = ranges + rng.normal(0.0, 1.0, ranges.shape) * self.depth_std * ranges**2
-        return (self.directions[valid] * ranges[:, None]).astype(np.float32)
+            noise = rng.standard_normal(ranges.shape, dtype=np.float32)
+            ranges += noise * np.float32(self.depth_std) * ranges * ranges
+        return self._directions32[valid] * ranges[:, None]

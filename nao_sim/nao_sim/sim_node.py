@@ -1,9 +1,13 @@
 """The simulator node: the NAO's low-level interface over ROS 2.
 
-Publishes per control tick k (stamped with sim time k * control_period): ``/clock``,
-``/joint_states``, ``/imu/data``, ``/foot_pressure``, ``/ground_truth/odom``; at their own
-rates ``/depth/points``, ``/camera/top/image_raw`` + ``camera_info`` and ``/sim/status``.
-Subscribes ``/joint_commands``; serves ``/sim/reset``.
+Publishes per control tick k (stamped with sim time k * control_period), in this order:
+``/joint_states``, ``/imu/data``, ``/foot_pressure`` (a controller's inputs first), ``/clock``,
+``/ground_truth/odom``; at their own rates ``/depth/points``, ``/camera/top/image_raw`` +
+``camera_info`` (made only while someone subscribes) and ``/sim/status``. Depth frames are ray
+cast by a worker thread on a copy of their tick's state and published when done, a few ticks
+later in wall time (stamped with their tick, identical to frames cast in line). Subscribes
+``/joint_commands``; serves ``/sim/reset``. Spun by :func:`nao_sim.lean_spin_node.spin_lean`
+(the lockstep loop's per-tick overhead in rclpy's executor was larger than the physics).
 
 Modes (parameter ``mode``):
 - ``lockstep``: after publishing the sensors of tick k, physics advances only when the
@@ -24,11 +28,17 @@ from __future__ import annotations
 
 import collections
 import math
+import os
 import sys
+import threading
 import time
+from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
 
 import mujoco
+import numpy as np
 import rclpy
+from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -41,13 +51,17 @@ from nao_description.joints import JOINT_NAMES
 from nao_msgs.msg import FootPressure, JointCommand, SimStatus
 from nao_msgs.srv import ResetSimulation
 from nao_sim import conversions as conv
+from nao_sim.lean_spin_node import spin_lean
 from nao_sim.params import SimParams
 from nao_sim.sensors import CONTACT_THRESHOLD
 from nao_sim.simulation import NaoSimulation
 
-SENSOR_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+# A reliable writer keeps the last 100 samples (1 s of ticks) for readers that fall behind,
+# e.g. a bag recorder starved of CPU for a moment; a depth of 10 lost samples then.
+SENSOR_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 ERROR_THROTTLE = 1.0  # s of wall time between two logged command errors
+DEPTH_WORKER_NICENESS = 10  # added to the depth thread's nice value (lower CPU priority)
 
 
 class SimNode(Node):
@@ -83,6 +97,14 @@ class SimNode(Node):
         self._last_error_log = -math.inf
         self._command_since_step = False
         self._rtf_window: collections.deque[tuple[float, float]] = collections.deque()
+        # the per-tick messages, refilled in place (publishing serializes them at once; the
+        # kept copies of the current tick stay valid until the next tick refills them)
+        self._reused_messages: dict = {}
+        self._tick_messages: list = []
+        self._tick_frames: set[str] = set()  # depth/camera frames made for this tick
+        self._depth_worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="depth",
+                                                initializer=_lower_thread_priority)
+        self._depth_in_flight: Future | None = None  # the frame the worker casts
         self._last_publish_wall = time.monotonic()
 
         mode = self.params.mode
@@ -93,8 +115,7 @@ class SimNode(Node):
         else:
             self.create_timer(self.params.control_period if mode == "realtime" else 0.0,
                               self.free_running_tick)
-        self.sample_sensors()
-        self.publish_sensors()
+        self.publish_tick()
         self.get_logger().info(
             f"simulating world '{self.sim.world.name}' in {mode} mode "
             f"(dt {self.params.timestep * 1e3:g} ms, control {self.params.control_period * 1e3:g}"
@@ -136,8 +157,7 @@ class SimNode(Node):
 
     def advance(self) -> None:
         self.sim.step()
-        self.sample_sensors()
-        self.publish_sensors()
+        self.publish_tick()
 
     def resend_if_stalled(self) -> None:
         if self._waiting:
@@ -150,9 +170,9 @@ class SimNode(Node):
                 return
             self._waiting = False
             self.get_logger().info("subscribers present, starting lockstep")
-            self.publish_sensors()
+            self.resend_tick()
         elif time.monotonic() - self._last_publish_wall > self.params.lockstep_resend:
-            self.publish_sensors()
+            self.resend_tick()
 
     # --- publishing -------------------------------------------------------------------------
     def _every(self, rate: float) -> bool:
@@ -161,44 +181,90 @@ class SimNode(Node):
         period = max(1, round(1.0 / (rate * self.params.control_period)))
         return self.sim.tick % period == 0
 
-    def sample_sensors(self) -> None:
-        """Read every sensor due at the current tick and keep the messages, so that a resend
-        of the tick publishes the same bytes (noise is drawn once per tick)."""
+    def publish_tick(self) -> None:
+        """Sample the sensors due at the current tick and publish each message as soon as it
+        is built: the controller's inputs first (``/joint_states``, ``/imu/data``,
+        ``/foot_pressure``, then ``/clock``), so that a controller computes its command while
+        the rest is built. The messages are kept, so that a resend of the tick publishes the
+        same bytes (noise is drawn once per tick, in this fixed order). Depth and camera frames
+        are made only when someone subscribes (see :meth:`publish_on_demand`)."""
         sim, params = self.sim, self.params
         if sim.has_nan():
             self.get_logger().fatal("NaN in the physics state; resetting the world")
             sim.reset(start_tick=sim.tick)
         stamp = conv.stamp_from_ns(round(sim.time * 1e9))
         noise = params.noise
-        messages = [
-            (self.pub_clock, conv.clock_to_msg(stamp)),
-            (self.pub_joints, conv.joint_state_to_msg(JOINT_NAMES, *sim.joint_state(), stamp)),
-            (self.pub_imu, conv.imu_to_msg(sim.imu(), stamp, noise.orientation_std,
-                                           noise.gyro_std, noise.accel_std)),
-            (self.pub_pressure, conv.foot_pressure_to_msg(sim.foot_pressure(), stamp,
-                                                          CONTACT_THRESHOLD)),
-            (self.pub_truth, conv.ground_truth_to_msg(sim.ground_truth(), stamp)),
-        ]
-        if self._every(params.depth.rate):
-            messages.append((self.pub_depth, conv.points_to_msg(sim.depth_points(), stamp)))
-        if self.pub_image is not None and self._every(params.camera.rate):
-            camera = params.camera
-            frame = f"{camera.name}_optical_frame"
-            messages.append((self.pub_image, self.render_image(stamp)))
-            fov_y = float(sim.model.cam_fovy[sim.model.camera(camera.name).id])
-            messages.append((self.pub_camera_info, conv.camera_info_to_msg(
-                camera.width, camera.height, fov_y, stamp, frame)))
+        self._tick_messages = []
+        self._tick_frames = set()
+        reuse = self._reused_messages
+        self._send(self.pub_joints, conv.joint_state_to_msg(
+            JOINT_NAMES, *sim.joint_state(), stamp, reuse.get(self.pub_joints)))
+        self._send(self.pub_imu, conv.imu_to_msg(
+            sim.imu(), stamp, noise.orientation_std, noise.gyro_std, noise.accel_std,
+            reuse.get(self.pub_imu)))
+        self._send(self.pub_pressure, conv.foot_pressure_to_msg(
+            sim.foot_pressure(), stamp, CONTACT_THRESHOLD, reuse.get(self.pub_pressure)))
+        self._send(self.pub_clock, conv.clock_to_msg(stamp))
+        self._send(self.pub_truth, conv.ground_truth_to_msg(
+            sim.ground_truth(), stamp, reuse.get(self.pub_truth)))
+        for publisher, msg in self._tick_messages:
+            reuse[publisher] = msg
+        self.publish_on_demand()
         now = time.monotonic()
         self._rtf_window.append((now, sim.time))
         while len(self._rtf_window) > 2 and now - self._rtf_window[0][0] > 1.0:
             self._rtf_window.popleft()
         if self._every(params.status_rate):
-            messages.append((self.pub_status, self.status_message(stamp)))
-        self._tick_messages = messages
+            self._send(self.pub_status, self.status_message(stamp))
+        self._last_publish_wall = time.monotonic()
 
-    def publish_sensors(self) -> None:
-        for publisher, msg in self._tick_messages:
+    def publish_on_demand(self) -> None:
+        """Depth and camera frames of the current tick, if due, subscribed and not yet sent:
+        ray casting (3-7 ms) and rendering (60 ms) are skipped while nobody listens. A frame
+        made late (a subscriber that matched on a resend) equals the on-time one: the depth
+        noise of a tick is seeded by the tick."""
+        sim, params = self.sim, self.params
+        stamp = conv.stamp_from_ns(round(sim.time * 1e9))
+        if ("depth" not in self._tick_frames and self._every(params.depth.rate)
+                and self.pub_depth.get_subscription_count() > 0):
+            self._tick_frames.add("depth")
+            if self._depth_in_flight is not None:
+                self._depth_in_flight.result()  # at most one frame in flight
+            self._depth_in_flight = self._depth_worker.submit(
+                self._publish_depth, sim.depth_frame(), stamp)
+        if ("camera" not in self._tick_frames and self.pub_image is not None
+                and self._every(params.camera.rate)
+                and self.pub_image.get_subscription_count()
+                + self.pub_camera_info.get_subscription_count() > 0):
+            self._tick_frames.add("camera")
+            camera = params.camera
+            frame = f"{camera.name}_optical_frame"
+            self._send(self.pub_image, self.render_image(stamp))
+            fov_y = float(sim.model.cam_fovy[sim.model.camera(camera.name).id])
+            self._send(self.pub_camera_info, conv.camera_info_to_msg(
+                camera.width, camera.height, fov_y, stamp, frame))
+
+    def _publish_depth(self, frame: Callable[[], np.ndarray], stamp: Time) -> None:
+        """Depth worker thread: cast and publish one frame. Frames are cast on a copy of
+        their tick's state (``mj_multiRay`` releases the GIL), at a lower CPU priority, so
+        the 3-7 ms per frame overlap with the lockstep loop instead of stalling it; a frame
+        is therefore published a few ticks after the proprioception of its tick (like a real
+        depth camera's latency), stamped with its tick and identical to one cast in line."""
+        self.pub_depth.publish(conv.points_to_msg(frame(), stamp))
+
+    def destroy_node(self) -> None:
+        self._depth_worker.shutdown(wait=True, cancel_futures=True)
+        super().destroy_node()
+
+    def _send(self, publisher, msg) -> None:
+        publisher.publish(msg)
+        self._tick_messages.append((publisher, msg))
+
+    def resend_tick(self) -> None:
+        """Publish the kept messages of the current tick again (plus frames now wanted)."""
+        for publisher, msg in list(self._tick_messages):
             publisher.publish(msg)
+        self.publish_on_demand()
         self._last_publish_wall = time.monotonic()
 
     def render_image(self, stamp) -> Image:
@@ -218,7 +284,7 @@ class SimNode(Node):
                         sim_time=sim.time, real_time_factor=self.real_time_factor(),
                         deadline_misses=self.deadline_misses, rejected_commands=self.rejected,
                         clipped_commands=self.clipped, last_command_error=self.last_error,
-                        fallen=sim.fallen(), contacts=sim.contacts())
+                        fallen=sim.fallen(), contacts=sim.contacts_since_last_call())
         msg.header.stamp = stamp
         return msg
 
@@ -241,12 +307,20 @@ class SimNode(Node):
             response.success, response.message = False, str(error)
             return response
         self.renderer = None
-        self.sample_sensors()
-        self.publish_sensors()
+        self.publish_tick()
         response.success = True
         response.message = f"world '{self.sim.world.name}' running from tick {self.sim.tick}"
         self.get_logger().info(response.message)
         return response
+
+
+def _lower_thread_priority() -> None:
+    """Make the calling thread nicer (Linux: per-thread nice value), so that the lockstep
+    loop and its controller get the CPU first; depth frames may be a few ticks late."""
+    try:
+        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), DEPTH_WORKER_NICENESS)
+    except OSError:  # not permitted or not Linux: keep the normal priority
+        pass
 
 
 def main(args: list[str] | None = None) -> None:
@@ -254,7 +328,7 @@ def main(args: list[str] | None = None) -> None:
     node = None
     try:
         node = SimNode()
-        rclpy.spin(node)
+        spin_lean(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

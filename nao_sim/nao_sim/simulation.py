@@ -21,6 +21,7 @@ priority", Aldebaran).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
@@ -29,10 +30,18 @@ import numpy as np
 from nao_description.joints import ACTUATED_JOINT_NAMES, JOINT_NAMES, JOINTS_BY_NAME
 from nao_description.resources import scene_path
 from nao_sim.params import SimParams
-from nao_sim.sensors import DepthSensor, ImuReading, PressureReading, read_foot_pressure, read_imu
+from nao_sim.sensors import (
+    DepthSensor,
+    FootPressureSensor,
+    ImuReading,
+    ImuSensor,
+    PressureReading,
+)
 from nao_sim.world import World, add_to_spec, load_world
 
 MIMIC_JOINTS = {"RHipYawPitch": "LHipYawPitch"}
+DEPTH_STREAM = 1  # seeds the depth noise of a tick as (seed, DEPTH_STREAM, tick)
+MAX_COMMAND_PLANS = 64  # distinct joint-name lists remembered by apply_command
 
 
 @dataclass(frozen=True)
@@ -42,6 +51,14 @@ class CommandResult:
     accepted: bool
     clipped: bool = False
     error: str = ""
+
+
+@dataclass(frozen=True)
+class _CommandPlan:
+    """Command entries ``source`` (indices into the name list) drive actuators ``actuator``."""
+
+    source: np.ndarray
+    actuator: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -112,6 +129,10 @@ class NaoSimulation:
         self.encoder_offsets = self.rng.normal(0.0, noise.joint_offset_std, len(JOINT_NAMES)) \
             if noise.joint_offset_std > 0 else np.zeros(len(JOINT_NAMES))
         self.depth = DepthSensor(model, self.params.depth, noise.depth_std)
+        self._spare_data: list[mujoco.MjData] = []
+        self._imu = ImuSensor(model, noise)
+        self._foot_pressure = FootPressureSensor(model, noise)
+        self._contact_log: list[np.ndarray] = []
 
     def _index_model(self) -> None:
         m = self.model
@@ -125,6 +146,9 @@ class NaoSimulation:
         self.kp = m.actuator_gainprm[:, 0].copy()
         self.kv = -m.actuator_biasprm[:, 2].copy()
         self.base_body = m.body("base_link").id
+        self.geom_names = [m.geom(g).name or f"body:{m.body(m.geom_bodyid[g]).name}"
+                           for g in range(m.ngeom)]
+        self._command_plans: dict[tuple[str, ...], _CommandPlan | str] = {}
         self.robot_bodies = {self.base_body} | {
             b for b in range(m.nbody) if m.body_rootid[b] == self.base_body}
 
@@ -148,39 +172,57 @@ class NaoSimulation:
             return CommandResult(False, error=f"{len(names)} names but {len(positions)} positions")
         if stiffness is not None and len(stiffness) not in (0, len(names)):
             return CommandResult(False, error=f"{len(names)} names but {len(stiffness)} stiffness")
-        if len(set(names)) != len(names):
-            return CommandResult(False, error="duplicate joint names")
-        unknown = [n for n in names if n not in JOINTS_BY_NAME]
-        if unknown:
-            return CommandResult(False, error=f"unknown joint names {unknown[:3]}")
+        plan = self._command_plan(tuple(names))
+        if isinstance(plan, str):
+            return CommandResult(False, error=plan)
         stiffness = None if stiffness is None or len(stiffness) == 0 else np.asarray(
             stiffness, dtype=float)
         if not np.all(np.isfinite(positions)) or (
                 stiffness is not None and not np.all(np.isfinite(stiffness))):
             return CommandResult(False, error="non-finite position or stiffness")
-        clipped = False
+        requested = positions[plan.source]
+        low, high = self.ctrl_range[plan.actuator].T
+        target = np.minimum(np.maximum(requested, low), high)
+        clipped = bool(np.any(target != requested))
         new_targets = self.targets.copy()
+        new_targets[plan.actuator] = target
         new_stiffness = self.stiffness.copy()
-        for i, name in enumerate(names):
-            if name in MIMIC_JOINTS:
-                if MIMIC_JOINTS[name] in names:
-                    continue
-                name = MIMIC_JOINTS[name]
-            a = self.actuator_of[name]
-            low, high = self.ctrl_range[a]
-            target = min(max(positions[i], low), high)
-            clipped |= target != positions[i]
-            new_targets[a] = target
-            if stiffness is not None:
-                s = min(max(stiffness[i], 0.0), 1.0)
-                clipped |= s != stiffness[i]
-                new_stiffness[a] = s
+        if stiffness is not None:
+            requested = stiffness[plan.source]
+            limited = np.minimum(np.maximum(requested, 0.0), 1.0)
+            clipped |= bool(np.any(limited != requested))
+            new_stiffness[plan.actuator] = limited
         self.targets = new_targets
         if not np.array_equal(new_stiffness, self.stiffness):
             self.stiffness = new_stiffness
             self._apply_stiffness()
         return CommandResult(True, clipped, "target or stiffness clipped to limits" if clipped
                              else "")
+
+    def _command_plan(self, names: tuple[str, ...]) -> _CommandPlan | str:
+        """Where each named joint's value goes (or why the names are rejected), cached per
+        name list: controllers send the same names every tick."""
+        plan = self._command_plans.get(names)
+        if plan is not None:
+            return plan
+        if len(set(names)) != len(names):
+            plan = "duplicate joint names"
+        elif unknown := [n for n in names if n not in JOINTS_BY_NAME]:
+            plan = f"unknown joint names {unknown[:3]}"
+        else:
+            source, actuator = [], []
+            for i, name in enumerate(names):
+                if name in MIMIC_JOINTS:
+                    if MIMIC_JOINTS[name] in names:
+                        continue
+                    name = MIMIC_JOINTS[name]
+                source.append(i)
+                actuator.append(self.actuator_of[name])
+            plan = _CommandPlan(np.array(source, dtype=int), np.array(actuator, dtype=int))
+        if len(self._command_plans) >= MAX_COMMAND_PLANS:
+            self._command_plans.clear()
+        self._command_plans[names] = plan
+        return plan
 
     # --- time -------------------------------------------------------------------------------
     @property
@@ -196,6 +238,10 @@ class NaoSimulation:
         d.ctrl[:] = d.ctrl + np.clip(self.targets - d.ctrl, -max_delta, max_delta)
         mujoco.mj_step(self.model, d, nstep=self.params.substeps)
         self.tick += 1
+        if d.ncon:
+            self._contact_log.append(d.contact.geom[:d.ncon].copy())
+            if len(self._contact_log) > 200:  # nobody asks (no status): keep the distinct pairs
+                self._contact_log = [np.unique(np.concatenate(self._contact_log), axis=0)]
 
     # --- readings ---------------------------------------------------------------------------
     def joint_state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -209,14 +255,36 @@ class NaoSimulation:
         return q, d.qvel[self.joint_dof].copy(), d.qfrc_actuator[self.joint_dof].copy()
 
     def imu(self) -> ImuReading:
-        return read_imu(self.model, self.data, self.params.noise, self.rng)
+        return self._imu.read(self.data, self.rng)
 
     def foot_pressure(self) -> PressureReading:
-        return read_foot_pressure(self.model, self.data, self.params.noise, self.rng)
+        return self._foot_pressure.read(self.data, self.rng)
 
     def depth_points(self) -> np.ndarray:
-        """(N, 3) float32 points [m] in ``CameraDepth_optical_frame``."""
-        return self.depth.cast(self.data, self.rng)
+        """(N, 3) float32 points [m] in ``CameraDepth_optical_frame`` (see :meth:`depth_frame`)."""
+        return self.depth_frame()()
+
+    def depth_frame(self) -> Callable[[], np.ndarray]:
+        """The depth frame of the current tick as a deferred computation: it casts on a copy
+        of the current state, so it may run in another thread while the simulation steps on.
+
+        The range noise comes from a generator seeded with (seed, tick), not from ``rng``: a
+        frame depends only on the seed and the state, whether or not earlier frames were cast
+        (the node skips frames nobody subscribes to), and the other sensors' noise streams do
+        not depend on it."""
+        spares = self._spare_data  # copies of the state to cast on (allocating one: ~1 ms)
+        data = spares.pop() if spares else mujoco.MjData(self.model)
+        mujoco.mj_copyData(data, self.model, self.data)
+        rng = np.random.default_rng((self.seed, DEPTH_STREAM, self.tick))
+        depth = self.depth
+
+        def cast() -> np.ndarray:
+            try:
+                return depth.cast(data, rng)
+            finally:
+                spares.append(data)
+
+        return cast
 
     def ground_truth(self) -> GroundTruth:
         d = self.data
@@ -238,12 +306,21 @@ class NaoSimulation:
 
     def contacts(self) -> list[str]:
         """Active contacts as ``geom_a|geom_b`` (unnamed geoms as ``body:<name>``)."""
-        m, d = self.model, self.data
+        d, names = self.data, self.geom_names
+        return [f"{names[g1]}|{names[g2]}" for g1, g2 in d.contact.geom[:d.ncon]]
 
-        def geom_name(g: int) -> str:
-            return m.geom(g).name or f"body:{m.body(m.geom_bodyid[g]).name}"
+    def contacts_since_last_call(self) -> list[str]:
+        """Distinct contact pairs (``geom_a|geom_b``, sorted) active after any control tick
+        since the previous call (or the reset); the current contacts are always included.
 
-        return [f"{geom_name(c.geom1)}|{geom_name(c.geom2)}" for c in d.contact[:d.ncon]]
+        A status published at 10 Hz reports every pair of the ticks in between, so a brief
+        touch (a hand brushing a door frame for 30 ms) is not missed.
+        """
+        d, names = self.data, self.geom_names
+        log = self._contact_log + [d.contact.geom[:d.ncon]]
+        self._contact_log = []
+        pairs = np.unique(np.concatenate(log), axis=0) if any(len(a) for a in log) else []
+        return sorted(f"{names[g1]}|{names[g2]}" for g1, g2 in pairs)
 
     def has_nan(self) -> bool:
         return not (np.all(np.isfinite(self.data.qpos)) and np.all(np.isfinite(self.data.qvel)))

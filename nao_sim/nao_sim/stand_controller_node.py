@@ -1,5 +1,6 @@
 """Stand controller: answers every ``/joint_states`` with the ``JointCommand`` for that tick,
-blending to the ``stand`` keyframe and holding it (works in the simulator's lockstep mode).
+blending to the ``stand`` keyframe and holding it (works in the simulator's lockstep mode; spun
+by :func:`nao_sim.lean_spin_node.spin_lean`, which halves its CPU time per tick).
 
 The tick of a sensor message is its stamp divided by ``control_period``; a jump back in time
 or a tick gap larger than one second (a ``/sim/reset``) restarts the blend from the measured
@@ -21,6 +22,7 @@ from nao_common.dataclass_params import from_flat, to_flat
 from nao_description.joints import ACTUATED_JOINT_NAMES
 from nao_msgs.msg import JointCommand
 from nao_sim.conversions import ns_from_stamp
+from nao_sim.lean_spin_node import spin_lean
 from nao_sim.posture import PostureInterpolator, PostureParams
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -40,6 +42,9 @@ class StandController(Node):
         self.pub = self.create_publisher(JointCommand, "/joint_commands", QOS)
         self.create_subscription(JointState, "/joint_states", self.on_joint_states, QOS)
         self._index: list[int] | None = None
+        # one command message, refilled every tick (names and stiffness never change)
+        self._command = JointCommand(name=list(ACTUATED_JOINT_NAMES),
+                                     stiffness=[self.params.stiffness] * len(ACTUATED_JOINT_NAMES))
 
     def on_joint_states(self, msg: JointState) -> None:
         stamp_ns = ns_from_stamp(msg.header.stamp)
@@ -56,9 +61,9 @@ class StandController(Node):
         if restarted:
             self.posture.begin(np.asarray(msg.position)[self._index], t)
         self.last_tick = tick
-        command = JointCommand(tick=tick, name=list(ACTUATED_JOINT_NAMES),
-                               position=self.posture.targets(t).tolist(),
-                               stiffness=[self.params.stiffness] * len(ACTUATED_JOINT_NAMES))
+        command = self._command
+        command.tick = tick
+        command.position = self.posture.targets(t).tolist()
         command.header.stamp = msg.header.stamp
         self.pub.publish(command)
 
@@ -68,7 +73,7 @@ def main(args: list[str] | None = None) -> None:
     node = None
     try:
         node = StandController()
-        rclpy.spin(node)
+        spin_lean(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -11,7 +11,7 @@ import yaml
 from nav_msgs.msg import Odometry
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import JointState, PointCloud2
 
 from nao_bringup.orchestrator import load_system
 from nao_description.joints import JOINT_NAMES
@@ -35,36 +35,51 @@ def write_system(tmp_path, sim_params: dict, stand: bool = True):
 
 
 
-def record_joint_states(ros_node, tmp_path, run: str, until: float) -> dict[int, bytes]:
-    payloads: dict[int, bytes] = {}
+def record(ros_node, tmp_path, run: str, until: float) -> dict[str, dict[int, bytes]]:
+    """Raw /joint_states and /depth/points payloads by stamp [ns] of one lockstep run."""
+    payloads: dict[str, dict[int, bytes]] = {"/joint_states": {}, "/depth/points": {}}
 
-    def on_raw(raw: bytes) -> None:
-        stamp = deserialize_message(raw, JointState).header.stamp
-        payloads.setdefault(stamp.sec * 10**9 + stamp.nanosec, raw)
+    def recorder(topic: str, msg_type):
+        def on_raw(raw: bytes) -> None:
+            stamp = deserialize_message(raw, msg_type).header.stamp
+            payloads[topic].setdefault(stamp.sec * 10**9 + stamp.nanosec, raw)
+        return on_raw
 
-    sub = ros_node.create_subscription(JointState, "/joint_states", on_raw, QOS, raw=True)
+    subs = [ros_node.create_subscription(JointState, "/joint_states",
+                                         recorder("/joint_states", JointState), QOS, raw=True),
+            ros_node.create_subscription(PointCloud2, "/depth/points",
+                                         recorder("/depth/points", PointCloud2), QOS, raw=True)]
+    joints = payloads["/joint_states"]
     (tmp_path / run).mkdir()
     try:
-        with write_system(tmp_path / run, {"seed": 5, "mode": "lockstep", "depth.rate": 0.0,
+        with write_system(tmp_path / run, {"seed": 5, "mode": "lockstep", "depth.rate": 10.0,
+                                            "depth.width": 40, "depth.height": 30,
                                             "wait_for_subscribers": 2,
                                             "noise.joint_position_std": 0.001}):
-            assert ros_node.spin_until(lambda: max(payloads, default=0) >= until * 1e9, 120.0)
+            assert ros_node.spin_until(lambda: max(joints, default=0) >= until * 1e9, 120.0)
     finally:
-        ros_node.destroy_subscription(sub)
+        for sub in subs:
+            ros_node.destroy_subscription(sub)
     return payloads
 
 
 def test_lockstep_runs_are_byte_identical(ros_node, tmp_path):
-    first = record_joint_states(ros_node, tmp_path, "a", until=10.0)
-    second = record_joint_states(ros_node, tmp_path, "b", until=10.0)
-    common = sorted(set(first) & set(second))
-    assert len(common) >= 950, f"only {len(common)} common ticks"
-    assert common[0] == 0
-    differing = [t for t in common if first[t] != second[t]]
+    first = record(ros_node, tmp_path, "a", until=10.0)
+    second = record(ros_node, tmp_path, "b", until=10.0)
+    joints = sorted(set(first["/joint_states"]) & set(second["/joint_states"]))
+    assert len(joints) >= 950, f"only {len(joints)} common ticks"
+    assert joints[0] == 0
+    differing = [t for t in joints if first["/joint_states"][t] != second["/joint_states"][t]]
     assert not differing, f"{len(differing)} ticks differ, first at {differing[0] * 1e-9} s"
-    # the robot did something measurable: it stands, its joints are not all at rest at tick 0
-    last = deserialize_message(first[common[-1]], JointState)
+    last = deserialize_message(first["/joint_states"][joints[-1]], JointState)
     assert list(last.name) == list(JOINT_NAMES)
+    # depth frames (10 Hz, noisy, cast off the lockstep loop) are identical too
+    frames = sorted(set(first["/depth/points"]) & set(second["/depth/points"]))
+    assert len(frames) >= 90, f"only {len(frames)} common depth frames"
+    assert all(t % 100_000_000 == 0 for t in frames)
+    assert all(first["/depth/points"][t] == second["/depth/points"][t] for t in frames)
+    cloud = deserialize_message(first["/depth/points"][frames[-1]], PointCloud2)
+    assert cloud.width > 500  # most of the 40 x 30 rays hit the floor
 
 
 def test_reset_switches_world_and_pose(ros_node, tmp_path):

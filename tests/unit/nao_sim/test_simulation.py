@@ -87,7 +87,12 @@ def test_depth_points_land_on_a_known_box(tmp_path):
     world_points = points @ sim.data.site_xmat[site].reshape(3, 3).T + sim.data.site_xpos[site]
     on_box = np.abs(_box_sdf(world_points, np.array([0.9, 0.0, 0.3]),
                              np.array([0.1, 0.4, 0.3]))) < 0.01
-    on_floor = np.abs(world_points[:, 2]) < 0.01
+    # range noise grows with range^2 (structured light): far floor points may sit a little off
+    # the plane; allow 5 standard deviations of it along the ray's vertical component
+    ranges = np.linalg.norm(points, axis=1)
+    ray_z = np.abs(world_points[:, 2] - sim.data.site_xpos[site][2]) / ranges
+    floor_tolerance = 0.01 + 5 * sim.params.noise.depth_std * ranges**2 * ray_z
+    on_floor = np.abs(world_points[:, 2]) < floor_tolerance
     robot = world_points[:, 0] < 0.2  # its own feet and legs, below the head
     assert len(points) > 1000
     assert np.all(on_box | on_floor | robot), "depth points off every known surface"
@@ -199,3 +204,18 @@ def test_camera_image_matches_its_camera_info():
     p_cam = sim.data.site_xmat[site].reshape(3, 3).T @ (point - sim.data.site_xpos[site])
     v = f * p_cam[1] / p_cam[2] + cy
     assert p_cam[2] > 0 and v > cy
+
+
+def test_contacts_since_last_call_keep_a_brief_touch():
+    sim = NaoSimulation(SimParams())
+    for _ in range(3):
+        sim.step()
+    standing = sim.contacts()
+    assert standing and all("floor" in pair for pair in standing)
+    # lift the robot off the floor: no contact now, but the last call saw the ticks before
+    sim.data.qpos[2] += 0.5
+    mujoco.mj_forward(sim.model, sim.data)
+    assert sim.contacts() == []
+    touched = sim.contacts_since_last_call()
+    assert set(standing) <= set(touched) and touched == sorted(set(touched))
+    assert sim.contacts_since_last_call() == []  # nothing touched since

@@ -1,0 +1,115 @@
+"""Spinning a lockstep node with little overhead per message (rclpy adapter, not a node).
+
+rclpy's ``SingleThreadedExecutor`` gathers every entity of the node on each ``spin_once``
+(publisher and subscription QoS event handlers, the parameter services, ...), builds a new rcl
+wait set from them and wraps the callback in a task. In a ping-pong of a ``JointState`` and a
+``JointCommand`` between two processes on the 2-core machine, the answering side spent
+0.29-0.33 ms of CPU per round trip under ``rclpy.spin``, 0.17-0.19 ms under this loop and
+0.15 ms with a bare wait set; a lockstep pair (the simulator and its controller) pays it on
+both sides of every 10 ms tick.
+
+:func:`spin_lean` waits on the node's subscriptions, timers, services and clients in one rcl
+wait set (rebuilt only when the node's entities change) and calls the callbacks of ready
+subscriptions directly (take, then call). Everything else that is ready (a timer, a service
+request, a client response) is dispatched by a ``SingleThreadedExecutor`` with
+``spin_once(0)``; QoS events (incompatible QoS warnings) are polled that way every
+``poll_period`` s. Nodes with guard conditions or waitables other than QoS event handlers (an
+action server, say) are spun by the plain executor instead. Single-threaded: callback groups
+are not consulted.
+
+Shutdown as with ``rclpy.spin``: when the context ends (rclpy's SIGINT/SIGTERM handlers end
+it; a guard condition wakes the wait), ``ExternalShutdownException`` is raised.
+"""
+
+from __future__ import annotations
+
+import time
+from contextlib import ExitStack
+
+from rclpy.event_handler import EventHandler
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerGuardCondition
+from rclpy.subscription import Subscription
+
+POLL_PERIOD = 1.0  # s of wall time between two polls of everything else (QoS events)
+
+
+def _entities(node: Node) -> tuple[tuple, tuple, tuple, tuple]:
+    return (tuple(node.subscriptions), tuple(node.timers), tuple(node.services),
+            tuple(node.clients))
+
+
+def spin_lean(node: Node, poll_period: float = POLL_PERIOD) -> None:
+    """Spin ``node`` until its context shuts down (see the module docstring)."""
+    context = node.context
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    try:
+        if list(node.guards) or any(not isinstance(w, EventHandler) for w in node.waitables):
+            executor.spin()
+            return
+        sigint = SignalHandlerGuardCondition(context=context)
+        try:
+            _spin(node, executor, sigint, poll_period)
+        finally:
+            sigint.destroy()
+    finally:
+        executor.shutdown(timeout_sec=0)
+
+
+def _spin(node: Node, executor: SingleThreadedExecutor, sigint: SignalHandlerGuardCondition,
+          poll_period: float) -> None:
+    context = node.context
+    entities = None
+    next_poll = time.monotonic() + poll_period
+    # The handles of the waited-on entities are held while they are in the wait set (a
+    # destroy meanwhile is deferred by rclpy until they are released, at the next rebuild).
+    handles = ExitStack()
+    try:
+        while context.ok():
+            if _entities(node) != entities:
+                handles.close()
+                entities = _entities(node)
+                subscriptions, timers, services, clients = entities
+                for entity in (*subscriptions, *timers, *services, *clients, sigint):
+                    handles.enter_context(entity.handle)
+                wait_set = _rclpy.WaitSet(len(subscriptions), 1, len(timers), len(clients),
+                                          len(services), 0, context.handle)
+            wait_set.clear_entities()
+            for subscription in subscriptions:
+                wait_set.add_subscription(subscription.handle)
+            for timer in timers:
+                wait_set.add_timer(timer.handle)
+            for service in services:
+                wait_set.add_service(service.handle)
+            for client in clients:
+                wait_set.add_client(client.handle)
+            wait_set.add_guard_condition(sigint.handle)
+            wait_set.wait(max(0, round((next_poll - time.monotonic()) * 1e9)))
+            if not context.ok():
+                raise ExternalShutdownException()
+            ready = wait_set.get_ready_entities("subscription")
+            for subscription in subscriptions:
+                if subscription.handle.pointer in ready:
+                    _take_and_call(subscription)
+            now = time.monotonic()
+            if now >= next_poll or (wait_set.get_ready_entities("timer")
+                                    or wait_set.get_ready_entities("service")
+                                    or wait_set.get_ready_entities("client")):
+                executor.spin_once(timeout_sec=0)
+                if now >= next_poll:
+                    next_poll = now + poll_period
+    finally:
+        handles.close()
+
+
+def _take_and_call(subscription: Subscription) -> None:
+    message_and_info = subscription.handle.take_message(subscription.msg_type, subscription.raw)
+    if message_and_info is None:  # the message went away meanwhile (e.g. a lost match)
+        return
+    if subscription._callback_type is Subscription.CallbackType.MessageOnly:
+        subscription.callback(message_and_info[0])
+    else:
+        subscription.callback(*message_and_info)
