@@ -7,6 +7,8 @@
   <maintainer email="maintainers@nao-stack.example.org">NAO stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -7,6 +7,7 @@
   <maintainer email="maintainers@nao-stack.example.org">NAO stack maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>nao_common</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>

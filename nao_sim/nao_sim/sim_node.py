@@ -47,11 +47,11 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, PointCloud2
 
 from nao_common.dataclass_params import from_flat, to_flat
+from nao_common.lean_spin_node import spin_lean
 from nao_description.joints import JOINT_NAMES
 from nao_msgs.msg import FootPressure, JointCommand, SimStatus
 from nao_msgs.srv import ResetSimulation
 from nao_sim import conversions as conv
-from nao_sim.lean_spin_node import spin_lean
 from nao_sim.params import SimParams
 from nao_sim.sensors import CONTACT_THRESHOLD
 from nao_sim.simulation import NaoSimulation
