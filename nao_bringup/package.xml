@@ -12,6 +12,7 @@
   <exec_depend>nao_sim</exec_depend>
   <exec_depend>nao_description</exec_depend>
   <exec_depend>nao_walking</exec_depend>
+  <exec_depend>nao_footstep_planner</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>nao_common</exec_depend>

@@ -10,10 +10,15 @@ runs) or a list of ``steps`` done in order::
           # or waypoints: [[1.2, 0.0], [1.2, 0.8, 90]]          # odom frame: m, m[, deg]
           speed: 0.1                # m/s, optional (default: the walking limit)
           turn_speed: 20            # deg/s, optional (default: the walking limit)
+      - goto:                       # plan with /plan_footsteps, walk the plan
+          pose: [2.4, 1.6, -90]     # map frame: x [m], y [m], yaw [deg] of the feet centre
+          planner: arastar          # astar | weighted_astar | arastar
+          time_limit: 5.0           # s of planning, optional
       - stand: 2.0
 
 A course starts where the previous walk's course ended (the first one at the odom origin,
-the feet where the walking controller started). Running a mission (see
+the feet where the walking controller started); a goto plans from the feet where they are
+(:mod:`nao_bringup.mission_goto`), so walks come before gotos. Running a mission (see
 :mod:`nao_bringup.orchestrator.mission`) leaves a run folder::
 
     runs/<YYYYmmdd-HHMMSS>/
@@ -21,15 +26,18 @@ the feet where the walking controller started). Running a mission (see
       bag/           rosbag2 bag (MCAP) of every topic, stamped with sim time
       logs/          one log file per node, and the orchestrator's
       scene.png      the final state, rendered offscreen
-      path.png       walks: planned footsteps and path, ground truth, leg odometry (x-y)
+      path.png       walks: planned footsteps and path, ground truth, leg odometry (x-y; in
+                     map with the world's obstacles when the mission has gotos)
       zmp_com.png    walks: ZMP reference, measured ZMP (CoP) and CoM against time
-      report.md      real-time factor, fallen or not, walk results, topics and message counts
+      report.md      real-time factor, fallen or not, walk and goto results (plan numbers),
+                     obstacle contacts, topics and message counts
 """
 
 from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from importlib.resources import files
 from pathlib import Path
@@ -51,7 +59,16 @@ from nao_bringup.mission_course import (
     parse_waypoints,
     waypoints_to_course,
 )
-from nao_bringup.report.walk_analysis import WalkMetrics
+from nao_bringup.mission_goto import (
+    PLANNER_NODE,
+    GotoError,
+    GotoStep,
+    PlanningInfo,
+    body_path_length,
+    parse_goto,
+    plan_in_odom,
+)
+from nao_bringup.report.walk_analysis import WalkMetrics, compose, inverse
 from nao_walking.footsteps import FootPose, Footstep
 from nao_walking.gait import nominal_feet
 from nao_walking.params import WalkParams
@@ -102,7 +119,9 @@ class WalkStep:
             for s in self.segments]}}
 
 
-MissionStep = StandStep | WalkStep
+MissionStep = StandStep | WalkStep | GotoStep
+STEP_KINDS = ("stand", "walk", "goto")
+WALKING_NODE = "walking"  # the node a system needs for walk and goto steps
 
 
 @dataclass(frozen=True)
@@ -124,7 +143,13 @@ class Mission:
 
     @property
     def walks(self) -> bool:
+        """The mission has walk steps (courses planned before the start)."""
         return any(isinstance(step, WalkStep) for step in self.steps)
+
+    @property
+    def gotos(self) -> bool:
+        """The mission has goto steps (planned by the system's footstep planner)."""
+        return any(isinstance(step, GotoStep) for step in self.steps)
 
     def to_data(self) -> dict[str, Any]:
         """The mission as a mission file (what ``mission.yaml`` of a run holds)."""
@@ -140,16 +165,16 @@ class Mission:
 
 @dataclass(frozen=True)
 class WalkPlan:
-    """The footstep plan of the walk step ``index`` of a mission (odom frame)."""
+    """The footstep plan of the walk or goto step ``index`` of a mission (odom frame)."""
 
     index: int
-    step: WalkStep
+    step: WalkStep | GotoStep
     start_left: FootPose
     start_right: FootPose
     footsteps: tuple[Footstep, ...]
     start: Pose2D  # body pose (between the feet) the course starts from
-    target: Pose2D  # body pose the course leads to
-    length: float  # m walked along the course
+    target: Pose2D  # body pose the course (goto: the goal) leads to
+    length: float  # m walked along the course (goto: the feet centre's path)
 
     @property
     def end_feet(self) -> tuple[FootPose, FootPose]:
@@ -186,6 +211,35 @@ def plan_walks(mission: Mission, params: WalkParams | None = None) -> list[WalkP
         plans.append(plan)
         left, right = plan.end_feet
     return plans
+
+
+def check_system(mission: Mission, system: str, nodes: set[str]) -> None:
+    """Check that the system (named ``system``, with the node names ``nodes``) can run the
+    mission's steps: walks and gotos need the walking node, gotos the footstep planner.
+
+    Raises:
+        MissionError: the first step the system cannot do.
+    """
+    for index, step in enumerate(mission.steps):
+        needs = {WalkStep: (WALKING_NODE,), GotoStep: (WALKING_NODE, PLANNER_NODE)}.get(
+            type(step), ())
+        for node in needs:
+            if node not in nodes:
+                kind = "walks" if isinstance(step, WalkStep) else "has a goto step"
+                what = "walking controller" if node == WALKING_NODE else "footstep planner"
+                raise MissionError(f"mission '{mission.name}' {kind} (step {index + 1}), but "
+                                   f"system '{system}' has no node named '{node}' (the "
+                                   f"{what})")
+
+
+def goto_plan(index: int, step: GotoStep, start_left: FootPose, start_right: FootPose,
+              footsteps: Sequence[Footstep], info: PlanningInfo) -> WalkPlan:
+    """The plan the planner made for the goto step ``index`` (feet and steps in
+    ``info.frame``), expressed in odom like the plans of walks."""
+    left, right, steps = plan_in_odom(start_left, start_right, footsteps, info.odom_in_frame)
+    goal = compose(inverse(info.odom_in_frame), (step.x, step.y, step.yaw))
+    return WalkPlan(index, step, left, right, tuple(steps), feet_pose(left, right),
+                    Pose2D(*goal), body_path_length(left, right, steps))
 
 
 def resolve_mission_path(name: str) -> Path:
@@ -258,19 +312,31 @@ def _positive(value: Any, where: str, unit: str) -> float:
 def parse_steps(data: Any, source: str = "<mission>") -> tuple[MissionStep, ...]:
     """The ``steps`` list of a mission file (see the module doc)."""
     if not isinstance(data, list) or not data:
-        raise MissionError(f"{source}: 'steps' must be a non-empty list of {{stand: s}} and "
-                           "{walk: {...}} entries")
+        raise MissionError(f"{source}: 'steps' must be a non-empty list of {{stand: s}}, "
+                           "{walk: {...}} and {goto: {...}} entries")
     steps: list[MissionStep] = []
     pose = Pose2D()  # where the courses have led so far (odom frame)
+    goto: int | None = None  # index of the first goto step
     for i, item in enumerate(data):
         where = f"{source}: steps[{i}]"
-        if not isinstance(item, dict) or len(item) != 1 or next(iter(item)) not in (
-                "stand", "walk"):
-            raise MissionError(f"{where} must be {{stand: seconds}} or {{walk: {{...}}}}")
+        if not isinstance(item, dict) or len(item) != 1 or next(iter(item)) not in STEP_KINDS:
+            raise MissionError(f"{where} must be {{stand: seconds}}, {{walk: {{...}}}} or "
+                               "{goto: {pose: [x, y, yaw_deg], ...}}")
         ((kind, value),) = item.items()
         if kind == "stand":
             steps.append(StandStep(_positive(value, f"{where}.stand", "s of sim time")))
             continue
+        if kind == "goto":
+            try:
+                steps.append(parse_goto(value, f"{where}.goto"))
+            except GotoError as error:
+                raise MissionError(str(error)) from None
+            goto = i if goto is None else goto
+            continue
+        if goto is not None:
+            raise MissionError(f"{where}: a walk cannot follow a goto (steps[{goto}]): walk "
+                               "courses are planned before the start, from the odom origin; "
+                               "use a goto instead")
         step = _parse_walk(value, pose, f"{where}.walk")
         pose = course_end(pose, step.segments)
         steps.append(step)
@@ -334,6 +400,19 @@ class WalkResult:
     steps_done: int = 0
     message: str = ""
     metrics: WalkMetrics | None = None
+    planning: PlanningInfo | None = None  # goto: what the planner answered
+    goal_error: tuple[float, float] | None = None  # goto: ground-truth torso vs goal: m, rad
+
+
+@dataclass(frozen=True)
+class ObstacleContact:
+    """A contact pair with an obstacle of the world seen on ``/sim/status``: first and last
+    sim time [s] it was seen, and in how many status messages."""
+
+    pair: str  # "geom_a|geom_b"
+    first: float
+    last: float
+    count: int
 
 
 @dataclass
@@ -353,6 +432,9 @@ class RunSummary:
     files: list[str] = field(default_factory=list)
     steps_done: int = 0  # mission steps completed
     walks: list[WalkResult] = field(default_factory=list)
+    status_count: int = 0  # /sim/status messages seen (their contacts were checked)
+    obstacles: tuple[str, ...] = ()  # names of the world's obstacle geoms
+    contacts: list[ObstacleContact] = field(default_factory=list)  # with those obstacles
 
     @property
     def real_time_factor(self) -> float:
@@ -385,10 +467,17 @@ def format_report(summary: RunSummary) -> str:
     ]
     if summary.final_torso_height is not None:
         lines.append(f"| final torso height | {summary.final_torso_height:.4f} m |")
+    if summary.status_count:
+        lines.append(f"| obstacle contacts | {_contacts_text(summary)} |")
     if summary.error:
         lines.append(f"| error | {summary.error} |")
     for number, walk in enumerate(summary.walks, 1):
         lines += ["", *format_walk(walk, number)]
+    if summary.contacts:
+        lines += ["", "## Obstacle contacts (`/sim/status`)", "",
+                  "| contact | first seen | last seen | status messages |", "|---|---|---|---|"]
+        lines += [f"| {' with '.join(f'`{g}`' for g in c.pair.split('|'))} | {c.first:.2f} s | "
+                  f"{c.last:.2f} s | {c.count} |" for c in summary.contacts]
     for name, alt in PLOTS.items():
         if name in summary.files:
             lines += ["", f"![{alt}]({name})"]
@@ -399,6 +488,16 @@ def format_report(summary: RunSummary) -> str:
     if summary.files:
         lines += ["", "## Files", ""] + [f"- `{f}`" for f in summary.files]
     return "\n".join(lines) + "\n"
+
+
+def _contacts_text(summary: RunSummary) -> str:
+    seen = (f"{summary.status_count} /sim/status messages, {len(summary.obstacles)} obstacle "
+            f"geoms in `{summary.mission.world}`")
+    if not summary.contacts:
+        return f"none ({seen})"
+    pairs = len(summary.contacts)
+    return f"{pairs} pair{'s' if pairs > 1 else ''}, first at {summary.contacts[0].first:.2f} s " \
+           f"of sim time ({seen}; listed below)"
 
 
 def _pose_text(x: float, y: float, yaw: float) -> str:
@@ -416,9 +515,20 @@ def format_walk(walk: WalkResult, number: int) -> list[str]:
     else:
         result = f"FAILED ({walk.steps_done} of {count} steps: {walk.message})"
     lines = [f"## Walk {number}: {walk.plan.step.describe().removeprefix('walk: ')}", "",
-             "| | |", "|---|---|", f"| result | {result} |",
-             f"| plan | {count} steps, {plan.length:.2f} m along the course, ends at "
-             f"{_pose_text(plan.end.x, plan.end.y, plan.end.yaw)} (odom) |"]
+             "| | |", "|---|---|", f"| result | {result} |"]
+    info = walk.planning
+    if info is None:
+        lines.append(f"| plan | {count} steps, {plan.length:.2f} m along the course, ends at "
+                     f"{_pose_text(plan.end.x, plan.end.y, plan.end.yaw)} (odom) |")
+    else:
+        end = compose(info.odom_in_frame, (plan.end.x, plan.end.y, plan.end.yaw))
+        tries = f" ({info.attempts} requests)" if info.attempts > 1 else ""
+        lines.append(f"| plan | {info.describe()}{tries}; {plan.length:.2f} m along the feet "
+                     f"centre's path, ends at {_pose_text(*end)} ({info.frame}) |")
+        if walk.goal_error is not None:
+            distance, heading = walk.goal_error
+            lines.append(f"| goal error | {distance:.3f} m, heading {math.degrees(heading):.1f} "
+                         f"deg (ground-truth torso at the end vs the goal, {info.frame}) |")
     if m is None:
         lines.append("| measured | no ground truth / odometry in the bag |")
     else:

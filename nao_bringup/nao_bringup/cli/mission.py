@@ -1,7 +1,8 @@
 """``nao mission [MISSION] [--world W] [--duration S] [-o RUNS]``: run a scripted mission.
 
 MISSION is a mission file or the name of a shipped one (default: ``default``, which stands,
-walks a 2 m course with a turn and stands again; ``stand`` only stands). The run folder (bag,
+walks a 2 m course with a turn and stands again; ``stand`` only stands; ``office`` plans and
+walks through a doorway of the office and back). The run folder (bag,
 logs, scene.png, path.png and zmp_com.png for walks, report.md) is printed at the end; the exit
 code is 0 only when every step succeeded without a fall.
 """
@@ -49,6 +50,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"[mission] {'success' if summary.success else 'FAILED'}: sim time "
           f"{summary.sim_time:.2f} s, real-time factor {summary.real_time_factor:.2f}, "
           f"fallen: {'yes' if summary.fallen else 'no'}"
+          + (f", obstacle contacts: {', '.join(c.pair for c in summary.contacts)}"
+             if summary.contacts else "")
           + (f", error: {summary.error}" if summary.error else ""))
     print(summary.run_dir.resolve())
     sys.stdout.flush()

@@ -1,7 +1,9 @@
 """Run a mission: bring up its system with a bag recorder, do the mission's steps in sim time
 (stand: let the sim time pass; walk: send the course's footstep plan to the walking node's
-``/execute_footsteps`` action and wait for the result), stop everything, then render the final
-state, measure and plot the walks from the bag, and write the report.
+``/execute_footsteps`` action and wait for the result; goto: ask ``/plan_footsteps`` for a plan
+from the current feet, then execute it the same way), stop everything, then render the final
+state, measure and plot the walks from the bag, and write the report. Contacts with the
+world's obstacles are collected from every ``/sim/status`` along the way.
 
 The simulator starts physics only when ``/joint_states`` has enough subscribers
 (``wait_for_subscribers``), so the runner raises that count by one for its bag recorder: the
@@ -11,6 +13,7 @@ bag then holds every tick from 0.
 from __future__ import annotations
 
 import dataclasses
+import math
 import threading
 import time
 from collections.abc import Callable
@@ -20,6 +23,7 @@ import rclpy
 from nav_msgs.msg import Odometry
 from rclpy.action import ActionClient
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -32,30 +36,45 @@ from nao_bringup.mission_course import (
     walk_params,
 )
 from nao_bringup.mission_file import (
+    WALKING_NODE,
+    GotoStep,
     Mission,
     MissionError,
+    ObstacleContact,
     RunSummary,
     StandStep,
     TopicCount,
     WalkPlan,
     WalkResult,
+    check_system,
+    goto_plan,
     new_run_dir,
     plan_walks,
     write_run_files,
 )
+from nao_bringup.mission_goto import PlanningInfo
 from nao_bringup.orchestrator.system import OrchestratorError, System
 from nao_bringup.system_file import NodeSpec, SystemSpec, load_system_file
+from nao_common.tf_tree import TransformTree, matrix, planar_pose
 from nao_msgs.action import ExecuteFootsteps
 from nao_msgs.msg import FootstepPlan, SimStatus, WalkingState
+from nao_msgs.srv import PlanFootsteps
+from tf2_msgs.msg import TFMessage
 
 SIM_NODE = "sim"
-WALKING_NODE = "walking"
 ACTION = "/execute_footsteps"
+PLAN_SERVICE = "/plan_footsteps"
 PROGRESS_PERIOD = 2.0  # s of wall time between progress lines
+PLAN_RETRY = 0.5  # s of wall time between plan requests while the feet are not in /tf yet
+MAX_PLAN_ATTEMPTS = 40
+TF_STATIC_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class _Monitor:
-    """Sim time and status, from a node of its own spun in a background thread."""
+    """Sim time, status (and every contact it lists), walking state and the static transforms,
+    from a node of its own spun in a background thread; the clients of the walking node's
+    action and of the footstep planner."""
 
     def __init__(self) -> None:
         self.context = rclpy.context.Context()
@@ -70,10 +89,16 @@ class _Monitor:
         self.status: SimStatus | None = None
         self.walking: WalkingState | None = None
         self.current_step = 0  # of the running footstep plan (action feedback)
+        self.status_count = 0
+        self.contacts: dict[str, list] = {}  # "a|b" -> [first, last sim time, count]
+        self.static_tf = TransformTree()
         self.node.create_subscription(Clock, "/clock", self._on_clock, 10)
-        self.node.create_subscription(SimStatus, "/sim/status", self._on_status, 10)
+        self.node.create_subscription(SimStatus, "/sim/status", self._on_status, 100)
         self.node.create_subscription(WalkingState, "/walking/state", self._on_walking, 10)
+        self.node.create_subscription(TFMessage, "/tf_static", self._on_tf_static,
+                                      TF_STATIC_QOS)
         self.action = ActionClient(self.node, ExecuteFootsteps, ACTION)
+        self.planner = self.node.create_client(PlanFootsteps, PLAN_SERVICE)
         self.thread = threading.Thread(target=self.executor.spin, daemon=True)
         self.thread.start()
 
@@ -87,6 +112,26 @@ class _Monitor:
 
     def _on_status(self, msg: SimStatus) -> None:
         self.status = msg
+        self.status_count += 1
+        for pair in msg.contacts:
+            seen = self.contacts.setdefault(pair, [msg.sim_time, msg.sim_time, 0])
+            seen[1], seen[2] = msg.sim_time, seen[2] + 1
+
+    def _on_tf_static(self, msg: TFMessage) -> None:
+        for t in msg.transforms:
+            tr, q = t.transform.translation, t.transform.rotation
+            try:
+                self.static_tf.set(t.header.frame_id, t.child_frame_id,
+                                   matrix((tr.x, tr.y, tr.z), (q.x, q.y, q.z, q.w)))
+            except ValueError:
+                continue
+
+    def obstacle_contacts(self, obstacles: set[str]) -> list[ObstacleContact]:
+        """The contact pairs seen that involve one of ``obstacles``, first seen first."""
+        found = [ObstacleContact(pair, first, last, count)
+                 for pair, (first, last, count) in self.contacts.items()
+                 if obstacles & set(pair.split("|"))]
+        return sorted(found, key=lambda c: (c.first, c.pair))
 
     def _on_walking(self, msg: WalkingState) -> None:
         self.walking = msg
@@ -102,6 +147,7 @@ class _Monitor:
 
     def close(self) -> None:
         self.action.destroy()
+        self.node.destroy_client(self.planner)
         self.executor.shutdown()
         self.thread.join(timeout=5.0)
         self.node.destroy_node()
@@ -129,25 +175,33 @@ def node_parameters(node: NodeSpec) -> dict:
 
 def mission_plans(mission: Mission, spec: SystemSpec) -> tuple[list[WalkPlan], str]:
     """The footstep plans of the mission's walks for the system's walking node, and the odom
-    frame it expects them in.
+    frame it expects them in (goto plans are made while the mission runs).
 
     Raises:
-        MissionError: the mission walks but the system has no walking node, or a course the
-            node's limits refuse.
+        MissionError: the mission walks (or has gotos) but the system has no walking node
+            (or no footstep planner), or a course the node's limits refuse.
     """
-    if not mission.walks:
+    check_system(mission, spec.name, {n.name for n in spec.nodes})
+    if not (mission.walks or mission.gotos):
         return [], "odom"
     try:
-        node = spec.node(WALKING_NODE)
-    except KeyError:
-        raise MissionError(f"mission '{mission.name}' walks, but system '{spec.name}' has no "
-                           f"node named '{WALKING_NODE}'") from None
-    try:
-        flat = node_parameters(node)
+        flat = node_parameters(spec.node(WALKING_NODE))
         params = walk_params(flat)
     except CourseError as error:
         raise MissionError(str(error)) from None
     return plan_walks(mission, params), str(flat.get("odom_frame", "odom"))
+
+
+def plan_request(step: GotoStep) -> PlanFootsteps.Request:
+    """The /plan_footsteps request of a goto: from the current feet to the step's goal."""
+    request = PlanFootsteps.Request(use_current_feet=True, planner=step.planner,
+                                    time_limit=step.time_limit or 0.0,
+                                    initial_epsilon=step.initial_epsilon or 0.0)
+    request.goal.header.frame_id = step.frame
+    request.goal.pose.position.x, request.goal.pose.position.y = step.x, step.y
+    request.goal.pose.orientation.z = math.sin(step.yaw / 2)
+    request.goal.pose.orientation.w = math.cos(step.yaw / 2)
+    return request
 
 
 def plan_message(plan: WalkPlan, frame: str) -> FootstepPlan:
@@ -199,6 +253,7 @@ def run_mission(mission: Mission, runs_root: str | Path = "runs",
     system = System(mission_system(mission, run_dir, spec), log_dir=run_dir / "logs",
                     stream=True, echo_nodes=False)
     monitor = _Monitor()
+    summary.obstacles = world_obstacles(mission.world)
     try:
         system.up()
         _Steps(mission, summary, system, monitor, progress, {p.index: p for p in plans},
@@ -209,6 +264,8 @@ def run_mission(mission: Mission, runs_root: str | Path = "runs",
         system.down()
         summary.sim_time, summary.wall_time = monitor.sim_time, monitor.wall_time
         summary.measured_sim_time = monitor.sim_time - monitor.first_sim_time
+        summary.status_count = monitor.status_count
+        summary.contacts = monitor.obstacle_contacts(set(summary.obstacles))
         status = monitor.status
         monitor.close()
     summary.fallen = bool(status and status.fallen)
@@ -220,6 +277,17 @@ def run_mission(mission: Mission, runs_root: str | Path = "runs",
                             "mission.yaml", "report.md"})
     write_run_files(summary)
     return summary
+
+
+def world_obstacles(world: str) -> tuple[str, ...]:
+    """Names of the world's geoms (its obstacles: the floor is not one of them); none for a
+    world that does not load (the simulator then fails the mission anyway)."""
+    from nao_sim.world import WorldError, load_world
+
+    try:
+        return tuple(g.name for g in load_world(world).geoms)
+    except WorldError:
+        return ()
 
 
 class _Steps:
@@ -244,6 +312,9 @@ class _Steps:
                 target = step_start + step.seconds
                 ok = self.wait(lambda target=target: self.monitor.sim_time >= target - 1e-9)
                 step_start = target
+            elif isinstance(step, GotoStep):
+                ok = self.goto(index, step)
+                step_start = self.monitor.sim_time
             else:
                 ok = self.walk(self.plans[index])
                 step_start = self.monitor.sim_time
@@ -278,10 +349,60 @@ class _Steps:
         if not self.wait(lambda: client.server_is_ready() and monitor.walking is not None,
                          lambda: f", waiting for {ACTION}"):
             return False
-        result = WalkResult(plan, start_time=monitor.sim_time)
+        return self.execute(WalkResult(plan, start_time=monitor.sim_time),
+                            plan_message(plan, self.frame), "walk failed")
+
+    def goto(self, index: int, step: GotoStep) -> bool:
+        """Plan from the current feet to the goal, then walk the plan."""
+        monitor, client, planner = self.monitor, self.monitor.action, self.monitor.planner
+        if not self.wait(lambda: planner.service_is_ready() and client.server_is_ready()
+                         and monitor.walking is not None,
+                         lambda: f", waiting for {PLAN_SERVICE} and {ACTION}"):
+            return False
+        request, attempts = plan_request(step), 0
+        while True:
+            attempts += 1
+            future = planner.call_async(request)
+            if not self.wait(future.done, lambda: ", planning"):
+                return False
+            response = future.result()
+            # the feet reach /tf a moment after the start: ask again until they are there
+            if (response.success or "use_current_feet" not in response.message
+                    or attempts >= MAX_PLAN_ATTEMPTS):
+                break
+            retry = time.monotonic() + PLAN_RETRY
+            if not self.wait(lambda retry=retry: time.monotonic() >= retry):
+                return False
+        if not response.success:
+            self.summary.error = f"goto failed: no plan: {' '.join(response.message.split())}"
+            return False
+        from nao_walking.conversions import ConversionError, footstep_from_msg
+
+        msg = response.plan
+        try:
+            x, y, yaw, _ = planar_pose(monitor.static_tf.lookup(msg.header.frame_id,
+                                                                self.frame))
+            steps = [footstep_from_msg(s) for s in msg.steps]
+            left, right = (footstep_from_msg(s).pose for s in (msg.start_left, msg.start_right))
+        except (LookupError, ConversionError) as error:
+            self.summary.error = f"goto failed: the plan in '{msg.header.frame_id}': {error}"
+            return False
+        info = PlanningInfo(msg.planner, len(msg.steps), msg.cost, msg.epsilon,
+                            msg.planning_time, msg.expanded_states, msg.header.frame_id,
+                            (x, y, yaw), attempts)
+        self.progress(f"[mission] {self.label}: plan: {info.describe()}")
+        plan = goto_plan(index, step, left, right, steps, info)
+        return self.execute(WalkResult(plan, start_time=monitor.sim_time, planning=info), msg,
+                            "goto failed")
+
+    def execute(self, result: WalkResult, msg: FootstepPlan, failure: str) -> bool:
+        """Send ``msg`` (the plan of ``result``) to the walking node, wait for its result;
+        a failed walk sets the summary's error to ``failure: <the result's message>``."""
+        monitor, client = self.monitor, self.monitor.action
+        plan = result.plan
         self.summary.walks.append(result)
         monitor.current_step = 0
-        sent = client.send_goal_async(ExecuteFootsteps.Goal(plan=plan_message(plan, self.frame)),
+        sent = client.send_goal_async(ExecuteFootsteps.Goal(plan=msg),
                                       feedback_callback=monitor.on_feedback)
         if not self.wait(sent.done):
             return False
@@ -300,7 +421,7 @@ class _Steps:
             result.message = answer.message
         result.end_time = monitor.sim_time
         if not result.success:
-            self.summary.error = f"walk failed: {result.message}"
+            self.summary.error = f"{failure}: {' '.join(result.message.split())}"
             return False
         return True
 
@@ -337,7 +458,8 @@ def _report_walks(summary: RunSummary) -> None:
         return
     measure_walks(summary.walks, data)
     summary.fallen = summary.fallen or any(w.metrics and w.metrics.fallen for w in summary.walks)
-    write_walk_plots(summary.run_dir, summary.walks, data, f"mission {summary.mission.name}")
+    write_walk_plots(summary.run_dir, summary.walks, data, f"mission {summary.mission.name}",
+                     summary.mission.world)
 
 
 def _render(summary: RunSummary, odom: Odometry, joints: JointState) -> None:

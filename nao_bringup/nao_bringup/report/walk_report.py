@@ -1,4 +1,10 @@
-"""The walk part of a mission report: numbers and plots from the plans and the bag data."""
+"""The walk part of a mission report: numbers and plots from the plans and the bag data.
+
+Plans (walks and gotos alike) are kept in ``odom``. A mission with gotos is plotted in the
+gotos' frame (``map``): the plans and the leg odometry are moved there by the static pose of
+``odom`` in it, the ground truth is drawn as it is (the world frame is the map frame: the
+shipped maps are made from the worlds), with the world's obstacles.
+"""
 
 from __future__ import annotations
 
@@ -11,12 +17,13 @@ import numpy as np
 from nao_bringup.mission_course import feet_pose
 from nao_bringup.mission_file import WalkPlan, WalkResult
 from nao_bringup.report.plots import plot_path, plot_zmp_com
-from nao_bringup.report.tracks import RunData
-from nao_bringup.report.walk_analysis import align, walk_metrics
+from nao_bringup.report.tracks import RunData, Track
+from nao_bringup.report.walk_analysis import align, compose, transform_track, walk_metrics, wrap
 from nao_walking.footsteps import sole_rectangle
 
 PATH_PLOT = "path.png"
 ZMP_PLOT = "zmp_com.png"
+CYLINDER_SIDES = 32  # polygon sides of a cylinder's outline
 
 
 def planned_geometry(plan: WalkPlan) -> tuple[list[tuple[str, np.ndarray]], np.ndarray]:
@@ -42,26 +49,78 @@ def measure_walks(walks: Sequence[WalkResult], data: RunData) -> None:
         walk.metrics = walk_metrics(data.truth, data.odometry, data.walking, walk.start_time,
                                     end, (plan.start.x, plan.start.y, plan.start.yaw),
                                     (plan.end.x, plan.end.y, plan.end.yaw))
+        if walk.planning is not None:
+            walk.goal_error = goal_error(data.truth, walk.start_time, end,
+                                         (plan.step.x, plan.step.y, plan.step.yaw))
+
+
+def goal_error(truth: Track, start: float, end: float, goal: Sequence[float]
+               ) -> tuple[float, float] | None:
+    """(distance [m], |heading error| [rad]) of the ground-truth torso at the end of the window
+    ``[start, end]`` from ``goal`` (x, y, yaw in the world = map frame); None without truth."""
+    window = truth.between(start, end)
+    if not len(window):
+        return None
+    xy, yaw = window.at(math.inf)
+    return float(math.hypot(xy[0] - goal[0], xy[1] - goal[1])), abs(wrap(yaw - goal[2]))
+
+
+def obstacle_outlines(world: str) -> list[np.ndarray]:
+    """(m, 2) x-y outlines [m] of the world's geoms (boxes: 4 corners, cylinders: polygons)."""
+    from nao_sim.world import WorldError, load_world
+
+    try:
+        geoms = load_world(world).geoms
+    except WorldError:
+        return []
+    outlines = []
+    for g in geoms:
+        if g.type == "cylinder":
+            angles = np.linspace(0.0, 2.0 * math.pi, CYLINDER_SIDES, endpoint=False)
+            local = g.size[0] * np.column_stack([np.cos(angles), np.sin(angles)])
+        else:
+            hx, hy = g.size[0], g.size[1]
+            local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
+        c, s = math.cos(g.yaw), math.sin(g.yaw)
+        outlines.append(local @ np.array([[c, s], [-s, c]]) + np.array(g.pos[:2]))
+    return outlines
+
+
+def _moved(points: np.ndarray, pose: Sequence[float]) -> np.ndarray:
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    return np.asarray(points, dtype=float) @ np.array([[c, s], [-s, c]]) + np.array(pose[:2])
 
 
 def write_walk_plots(run_dir: Path, walks: Sequence[WalkResult], data: RunData,
-                     title: str = "") -> list[str]:
-    """``path.png`` and ``zmp_com.png`` in ``run_dir``; returns the names written."""
+                     title: str = "", world: str | None = None) -> list[str]:
+    """``path.png`` and ``zmp_com.png`` in ``run_dir``; returns the names written.
+
+    Without gotos the path is drawn in odom (the ground truth aligned to the leg odometry when
+    the first walk starts); with gotos in their frame (map), with the obstacles of ``world``.
+    """
     if not walks:
         return []
+    gotos = [w for w in walks if w.planning is not None]
+    odom_pose = gotos[0].planning.odom_in_frame if gotos else (0.0, 0.0, 0.0)
     footprints: list[tuple[str, np.ndarray]] = []
     paths = []
     for walk in walks:
         marks, path = planned_geometry(walk.plan)
-        footprints += marks
-        paths.append(path)
-    truth = data.truth
-    if len(truth) and len(data.odometry):
-        truth = align(truth, data.odometry, walks[0].start_time)
+        footprints += [(side, _moved(corners, odom_pose)) for side, corners in marks]
+        paths.append(_moved(path, odom_pose))
+    truth, odometry = data.truth, data.odometry
+    if gotos:
+        odometry = transform_track(odometry, odom_pose)
+    elif len(truth) and len(odometry):
+        truth = align(truth, odometry, walks[0].start_time)
+    goals = [compose(odom_pose, (w.plan.target.x, w.plan.target.y, w.plan.target.yaw))
+             for w in gotos]
     written = []
     start = walks[0].start_time
     plot_path(run_dir / PATH_PLOT, footprints, np.vstack(paths), truth.between(start),
-              data.odometry.between(start), title)
+              odometry.between(start), title,
+              frame=gotos[0].planning.frame if gotos else "odom",
+              obstacles=obstacle_outlines(world) if gotos and world else (), goals=goals)
     written.append(PATH_PLOT)
     if len(data.walking):
         plot_zmp_com(run_dir / ZMP_PLOT, data.walking, title)
