@@ -61,7 +61,11 @@ def main(args: list[str] | None = None) -> None:
     node = None
     try:
         node = StaticTransformPublisher()
-        rclpy.spin(node)
+        # Nothing ever wakes a node that only has a latched publisher: rclpy.spin then missed
+        # SIGTERM (its handler shuts the context down but does not wake the wait set). Waking
+        # every 0.5 s ends it within that.
+        while rclpy.ok(context=node.context):
+            rclpy.spin_once(node, timeout_sec=0.5)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ValueError as error:

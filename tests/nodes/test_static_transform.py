@@ -27,6 +27,18 @@ def start(tmp_path, *params: str) -> subprocess.Popen[str]:
                             stderr=subprocess.STDOUT, text=True)
 
 
+def stop(process: subprocess.Popen[str]) -> str:
+    """SIGTERM, then SIGKILL if it does not end within 20 s (never leak a publisher: a
+    leaked one joins the next run that draws the same DDS domain). Returns the output."""
+    process.terminate()
+    try:
+        out, _ = process.communicate(timeout=20)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        out, _ = process.communicate(timeout=20)
+    return out
+
+
 def wait_for_line(process: subprocess.Popen[str], text: str, timeout: float) -> bool:
     """Read the process's output until a line contains ``text`` (False on timeout or exit)."""
     deadline = time.monotonic() + timeout
@@ -57,14 +69,17 @@ def test_late_subscriber_gets_the_static_transform(ros_node, tmp_path):
         assert (q.x, q.y) == (0.0, 0.0)
         assert 2 * math.atan2(q.z, q.w) == pytest.approx(math.pi / 2, abs=1e-6)
     finally:
-        node.terminate()
-        out, _ = node.communicate(timeout=20)
+        out = stop(node)
     assert node.returncode == 0 and "Traceback" not in out
 
 
 def test_bad_parameters_give_one_error_line(tmp_path):
     node = start(tmp_path, "frame_id:=map", "child_frame_id:=map")
-    out, _ = node.communicate(timeout=30)
+    try:
+        out, _ = node.communicate(timeout=30)
+    finally:
+        if node.poll() is None:
+            stop(node)
     assert node.returncode == 2
     assert "static_transform_publisher: error: bad static transform 'map' -> 'map'" in out
     assert "Traceback" not in out

@@ -265,7 +265,7 @@ def run_with_node(verb: str, body: Callable[[CliSession], int | None]) -> int:
     from rclpy.node import Node
 
     rclpy.init(args=[])
-    node = None
+    node = executor = None
     try:
         node = Node(unique_node_name(verb), start_parameter_services=False,
                     enable_rosout=False)
@@ -275,6 +275,10 @@ def run_with_node(verb: str, body: Callable[[CliSession], int | None]) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
     finally:
+        # The executor first: left to the garbage collector after rclpy shut down, its
+        # __del__ printed "Exception ignored ... InvalidHandle" tracebacks.
+        if executor is not None:
+            executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

@@ -17,11 +17,11 @@ steps:
   - goto:                 # /plan_footsteps from the current feet, then /execute_footsteps
       pose: [2.0, 1.9, -90]   # map: x [m], y [m], yaw [deg] of the feet centre
       planner: arastar        # astar | weighted_astar | arastar
-      time_limit: 2.0         # s of planning (ARA*: the best plan found by then)
+      time_limit: 5.0         # s of planning (ARA*: the best plan found by then)
   - goto:
       pose: [1.8, 3.0, 180]
       planner: arastar
-      time_limit: 2.0         # (5 s finds a plan a few steps shorter on an idle machine)
+      time_limit: 5.0         # (under load a 2 s limit found no plan once)
   - stand: 1.0            # s after the last walk ended
 timeout: 240.0            # s of wall time before the mission is abandoned
 record: true              # rosbag2 bag of all topics in <run>/bag
