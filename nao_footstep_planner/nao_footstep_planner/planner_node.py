@@ -151,7 +151,9 @@ def main(args: list[str] | None = None) -> None:
     node = None
     try:
         node = PlannerNode()
-        rclpy.spin(node)
+        # Wake at least every 0.5 s: an idle rclpy.spin (no map, no /tf yet) can miss SIGTERM.
+        while rclpy.ok(context=node.context):
+            rclpy.spin_once(node, timeout_sec=0.5)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
