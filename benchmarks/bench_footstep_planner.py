@@ -2,25 +2,40 @@
 
 Run from the repository root::
 
-    .venv/bin/python benchmarks/bench_footstep_planner.py [--quick]
+    .venv/bin/python benchmarks/bench_footstep_planner.py [--quick] [--repeats N]
+    .venv/bin/python benchmarks/bench_footstep_planner.py --optimum [--maps wall_gap_4x4]
 
 Writes ``benchmarks/results/footstep_planner.json``. Maps (1 cm cells unless noted): a 4 x 4 m
 room with a wall and a 0.5 m gap, 4 x 4 m with scattered blobs, 4 x 4 m with thin strips, and
-the shipped ``office`` map (8 x 6 m building, 11.2 x 10.2 m map at 2 cm). For each map, planner
-(A*, weighted A* with ε = 3, ARA* from ε = 3) and heuristic (euclidean, euclidean_step,
-dijkstra) it reports the time to the first solution, the time to ε = 1 (if reached), the final
-cost and ε, expansions, and cost / best lower bound on the optimal cost (the largest
-cost / ε over all runs of that map). The Dijkstra heuristic's admissibility is measured along
-the best plan: max over its states of h(s) / (remaining cost of that plan). The local planner
-(aborting A*, 15 ms budget) is timed over cycles along a global plan.
+the shipped ``office`` map (2 cm). For each map, planner (A*, weighted A* with ε = 3, ARA* from
+ε = 3) and heuristic (euclidean, euclidean_step, dijkstra), ``--repeats`` requests (default 3),
+each on a freshly set map (empty landing cache; the lattice and its tables compiled for the map
+width are warm, as in a running node), through :meth:`FootstepPlanner.plan`. Per run: time to
+the first solution and its cost, time to ε = 1, the cost reached within 1 s, the final cost
+and ε, expansions, CPU time; per combination the medians. The machine load (/proc/loadavg) is
+recorded per map.
+
+**What "optimal" means here.** A plan is optimal if no cheaper plan exists on the same lattice
+(same successor function). ARA*'s ε is a proof only with an admissible, consistent heuristic
+(euclidean, euclidean_step); the dijkstra heuristic is not admissible, so its "ε = 1" is not a
+proof. ``--optimum`` computes the true lattice optimum of the 4 x 4 maps by exhaustive A* with
+the consistent euclidean_step heuristic (array-backed, about 20 million states: tens of
+minutes) and writes ``benchmarks/results/footstep_planner_optimum.json``; the main run then
+reports every cost over that optimum. The dijkstra heuristic's admissibility is measured along
+the best plan: max over its states of h(s) / (remaining cost of that plan), and at the start
+against the optimum. The local planner (aborting A*, 15 ms budget) is timed over cycles along a
+global plan.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import heapq
 import json
 import math
 import platform
+import statistics
 import sys
 import time
 from datetime import UTC, datetime
@@ -31,14 +46,16 @@ import numpy as np
 from nao_footstep_planner.local_planner import LocalPlanner
 from nao_footstep_planner.params import PlannerParams
 from nao_footstep_planner.planner import START_KEYS, FootstepPlanner, PlanRequest
-from nao_footstep_planner.search import GOAL, anytime_search
+from nao_footstep_planner.search import GOAL, anytime_search, gc_paused
 from nao_footstep_planner.terrain import MapSource
 from nao_mapping.map_io import load_occupancy_map, resolve_path
 
 RESULTS = Path(__file__).resolve().parent / "results" / "footstep_planner.json"
+OPTIMUM = RESULTS.with_name("footstep_planner_optimum.json")
 COMMAND = ".venv/bin/python benchmarks/bench_footstep_planner.py"
 PLANNERS = (("astar", 1.0), ("weighted_astar", 3.0), ("arastar", 3.0))
 HEURISTICS = ("euclidean", "euclidean_step", "dijkstra")
+WITHIN = 1.0  # s: the "cost within 1 s" column (the goal for the optimal plan)
 
 
 def room(size: float = 4.0) -> np.ndarray:
@@ -83,122 +100,276 @@ def feet(start: tuple[float, float, float], goal: tuple[float, float, float]) ->
     return PlanRequest(left, right, goal)
 
 
-def run(planner: FootstepPlanner, request: PlanRequest, name: str, eps: float,
-        heuristic: str, limit: float) -> tuple[dict, object, object]:
-    req = PlanRequest(request.start_left, request.start_right, request.goal, planner=name,
-                      initial_epsilon=eps, heuristic=heuristic, time_limit=limit)
-    started = time.perf_counter()
-    problem, settings = planner.prepare(req)
-    setup = time.perf_counter() - started
-    final = eps if name == "weighted_astar" else 1.0
-    search = anytime_search(problem, list(START_KEYS.values()), initial_epsilon=eps,
-                            final_epsilon=final, time_limit=limit - setup)
-    first = search.solutions[0] if search.solutions else None
-    last = search.solution
-    optimal_time = next((setup + s.time for s in search.solutions if s.epsilon <= 1.0), None)
-    row = {"planner": name, "heuristic": heuristic, "initial_epsilon": eps,
-           "setup_s": setup, "solved": last is not None,
-           "first_solution_s": setup + first.time if first else None,
-           "first_cost": first.cost if first else None,
-           "time_to_epsilon_1_s": optimal_time,
-           "final_cost": last.cost if last else None,
-           "final_epsilon": last.epsilon if last else None,
-           "steps": len(problem.path_poses(last.path)) - 1 if last else None,
-           "expansions": search.expansions, "elapsed_s": setup + search.elapsed,
-           "stop_reason": search.stop_reason}
-    return row, problem, last
+def load_average() -> str:
+    try:
+        return " ".join(Path("/proc/loadavg").read_text().split()[:3])
+    except OSError:
+        return "unknown"
 
 
-def admissibility(problem, solution) -> float:
-    """max h(s) / (cost of the rest of this plan) along the plan's states."""
+def run(planner: FootstepPlanner, source: MapSource, request: PlanRequest, name: str,
+        eps: float, heuristic: str, limit: float) -> dict:
+    """One request on a freshly set map."""
+    planner.set_occupancy_grid(source)
+    req = dataclasses.replace(request, planner=name, initial_epsilon=eps, heuristic=heuristic,
+                              time_limit=limit)
+    cpu = time.process_time()
+    result = planner.plan(req)
+    cpu = time.process_time() - cpu
+    sols = result.solutions
+    first = sols[0] if sols else None
+    within = [s for s in sols if s[0] <= WITHIN]
+    return {"first_solution_s": first[0] if first else None,
+            "first_cost": first[1] if first else None,
+            "first_epsilon": first[2] if first else None,
+            "time_to_epsilon_1_s": next((t for t, _, e in sols if e <= 1.0), None),
+            "cost_within_1s": within[-1][1] if within else None,
+            "final_cost": result.cost if result.success else None,
+            "final_epsilon": result.epsilon if result.success else None,
+            "steps": len(result.steps) if result.success else None,
+            "expansions": result.expansions, "elapsed_s": result.planning_time,
+            "cpu_s": cpu, "solutions": sols, "message": result.message,
+            "success": result.success}
+
+
+def median(values: list) -> float | None:
+    values = [v for v in values if v is not None]
+    return statistics.median(values) if values else None
+
+
+def summarize(runs: list[dict], optimum: float | None) -> dict:
+    row = {key: median([r[key] for r in runs]) for key in
+           ("first_solution_s", "first_cost", "time_to_epsilon_1_s", "cost_within_1s",
+            "final_cost", "final_epsilon", "expansions", "elapsed_s", "cpu_s")}
+    row["solved"] = sum(r["success"] for r in runs)
+    row["runs"] = len(runs)
+    if optimum:
+        for key in ("first_cost", "cost_within_1s", "final_cost"):
+            row[key + "_over_optimum"] = row[key] / optimum if row[key] else None
+    return row
+
+
+def admissibility(planner: FootstepPlanner, request: PlanRequest, optimum: float | None,
+                  limit: float) -> dict:
+    """The dijkstra heuristic along its own best plan: max h / remaining cost; and h(start)
+    over the lattice optimum (> 1: it overestimates there)."""
+    req = dataclasses.replace(request, heuristic="dijkstra", planner="arastar",
+                              initial_epsilon=3.0, time_limit=limit)
+    problem, _ = planner.prepare(req)
+    search = anytime_search(problem, list(START_KEYS.values()), initial_epsilon=3.0,
+                            time_limit=limit)
+    out: dict = {"h_start": min(problem.heuristic(k) for k in START_KEYS.values())}
+    if optimum:
+        out["h_start_over_optimum"] = out["h_start"] / optimum
+    solution = search.solution
     if solution is None:
-        return math.nan
+        return out
     g = [0.0]
     for a, b in zip(solution.path, solution.path[1:], strict=False):
-        costs = dict(problem.successors(a))
-        g.append(g[-1] + costs[b])
+        g.append(g[-1] + dict(problem.successors(a))[b])
     worst = 0.0
     for key, g_key in zip(solution.path[:-1], g[:-1], strict=True):
         remaining = solution.cost - g_key
         if key != GOAL and remaining > 1e-9:
             worst = max(worst, problem.heuristic(key) / remaining)
-    return worst
+    out["max_h_over_remaining_cost"] = worst
+    return out
 
 
-def bench_local(planner: FootstepPlanner, request: PlanRequest, cycles: int) -> dict:
-    plan = planner.plan(PlanRequest(request.start_left, request.start_right, request.goal,
-                                    planner="weighted_astar", heuristic="dijkstra",
-                                    time_limit=30.0))
+def bench_local(planner: FootstepPlanner, source: MapSource, request: PlanRequest,
+                cycles: int) -> dict:
+    planner.set_occupancy_grid(source)
+    plan = planner.plan(dataclasses.replace(request, planner="weighted_astar",
+                                            heuristic="dijkstra", time_limit=30.0))
     if not plan.success:
         return {"error": plan.message}
     path = np.array([[0.5 * (a.x + b.x), 0.5 * (a.y + b.y)]
                      for a, b in zip(plan.steps, plan.steps[1:], strict=False)])
     local = LocalPlanner(planner)
-    times, reached, steps = [], 0, []
+    times, reached, steps, failures = [], 0, [], 0
     feet = {0: plan.start_left, 1: plan.start_right}
     sequence = plan.steps[:-2]
     for i in range(cycles):
         result = local.plan(feet[0].pose, feet[1].pose, path, final_yaw=request.goal[2])
         times.append(result.time)
         reached += result.reached_goal
+        failures += not result.success
         steps.append(len(result.steps))
         step = sequence[(i * len(sequence)) // cycles]  # walk along the global plan
         feet[step.side] = step
     times = np.array(times) * 1e3
-    return {"cycles": cycles, "budget_ms": planner.params.local.budget * 1e3,
-            "median_ms": float(np.median(times)), "p95_ms": float(np.percentile(times, 95)),
-            "max_ms": float(times.max()), "reached_intermediate_goal": reached,
+    lp = planner.params.local
+    return {"cycles": cycles, "budget_ms": lp.budget * 1e3, "heuristic": lp.heuristic,
+            "epsilon": lp.epsilon, "median_ms": float(np.median(times)),
+            "p95_ms": float(np.percentile(times, 95)), "max_ms": float(times.max()),
+            "reached_intermediate_goal": reached, "failed": failures,
             "mean_steps": float(np.mean(steps))}
+
+
+# --- the exact lattice optimum --------------------------------------------------------------
+class ArrayLandings:
+    """The expander's landing cache (key -> 0.0 free / None blocked) as one byte per key."""
+
+    def __init__(self, size: int) -> None:
+        self.state = np.zeros(size, np.int8)  # 0 unknown, 1 free, 2 blocked
+
+    def get(self, key: int, default=None):
+        v = self.state[key]
+        return default if v == 0 else (0.0 if v == 1 else None)
+
+    def __contains__(self, key: int) -> bool:
+        return bool(self.state[key])
+
+    def __getitem__(self, key: int):
+        if not self.state[key]:
+            raise KeyError(key)
+        return self.get(key)
+
+    def __setitem__(self, key: int, z) -> None:
+        self.state[key] = 1 if z is not None else 2
+
+
+def lattice_optimum(planner: FootstepPlanner, source: MapSource, request: PlanRequest,
+                    limit: float, report: float = 60.0) -> dict:
+    """The optimal plan cost on the lattice: A* with the consistent euclidean_step heuristic
+    (so no state needs re-expanding), g, closed set and landing cache in arrays."""
+    planner.set_occupancy_grid(source)
+    problem, _ = planner.prepare(dataclasses.replace(request, heuristic="euclidean_step"))
+    problem.cache_successors = False
+    shape = problem.terrain.shape
+    size = 2 * shape[0] * shape[1] * planner.lattice.bins
+    g = np.full(size, np.inf)
+    closed = np.zeros(size, bool)
+    problem.expander.landings = problem.checker.landings = ArrayLandings(size)
+    heap = [(problem.heuristic(k), 0.0, k) for k in START_KEYS.values()]
+    heapq.heapify(heap)
+    g_goal, expansions = math.inf, 0
+    started = last = time.perf_counter()
+    with gc_paused():
+        while heap:
+            f, gs, s = heapq.heappop(heap)
+            if s == GOAL:
+                return {"cost": gs, "expansions": expansions,
+                        "time_s": time.perf_counter() - started}
+            if s >= 0:
+                if closed[s] or gs > g[s]:
+                    continue
+                closed[s] = True
+            expansions += 1
+            for s2, cost, h2 in problem.expand(s):
+                ng = gs + cost
+                if s2 == GOAL:
+                    if ng < g_goal:
+                        g_goal = ng
+                        heapq.heappush(heap, (ng, ng, GOAL))
+                elif ng < g[s2]:
+                    g[s2] = ng
+                    heapq.heappush(heap, (ng + h2, ng, s2))
+            if expansions % 4096 == 0:
+                now = time.perf_counter()
+                if now - last > report:
+                    print(f"  {expansions} expansions, f {f:.3f}, open {len(heap)}, "
+                          f"{now - started:.0f} s", flush=True)
+                    last = now
+                if now - started > limit:
+                    return {"cost": None, "f_reached": f, "expansions": expansions,
+                            "time_s": now - started}
+    return {"cost": math.inf, "expansions": expansions, "time_s": time.perf_counter() - started}
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--quick", action="store_true", help="short time limits")
+    parser.add_argument("--quick", action="store_true", help="1 s limits, one repeat")
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--limit", type=float, default=4.0, help="s per request")
+    parser.add_argument("--maps", nargs="*", help="map names (default: all)")
+    parser.add_argument("--optimum", action="store_true",
+                        help="compute the exact lattice optima (slow) instead")
+    parser.add_argument("--local-only", action="store_true",
+                        help="re-run only the local planner into the existing results")
     args = parser.parse_args()
-    limit = 2.0 if args.quick else 8.0
+    limit, repeats = (1.0, 1) if args.quick else (args.limit, args.repeats)
     planner = FootstepPlanner(PlannerParams())
     started = time.perf_counter()
     planner.warm_up()
     warm_up = time.perf_counter() - started
+    all_maps = maps()
+    names = args.maps or list(all_maps)
+    if args.optimum:
+        return optimum_main(planner, all_maps, args.maps or [n for n in names if "4x4" in n])
+    if args.local_only:
+        results = json.loads(RESULTS.read_text())
+        results.update(local_results(planner, all_maps, 20 if args.quick else 60, repeats))
+        RESULTS.write_text(json.dumps(results, indent=1))
+        print("local planner", results["local_planner"], f"\nwrote {RESULTS}")
+        return 0
+    optima = json.loads(OPTIMUM.read_text()) if OPTIMUM.exists() else {}
     results: dict = {"command": COMMAND, "date": datetime.now(UTC).isoformat(),
                      "machine": f"{platform.machine()}, {platform.python_version()}",
-                     "time_limit_s": limit, "lattice_warm_up_s": warm_up, "maps": {}}
-    for map_name, (source, request) in maps().items():
-        planner.set_occupancy_grid(source)
-        rows, best = [], {}
+                     "time_limit_s": limit, "repeats": repeats,
+                     "lattice_warm_up_s": warm_up, "maps": {}}
+    for map_name in names:
+        source, request = all_maps[map_name]
+        optimum = (optima.get(map_name) or {}).get("cost")
+        load_before = load_average()
+        planner.set_occupancy_grid(source)  # compiles the tables for this width (untimed)
+        rows = []
         for heuristic in HEURISTICS:
             for name, eps in PLANNERS:
-                row, problem, solution = run(planner, request, name, eps, heuristic, limit)
+                runs = [run(planner, source, request, name, eps, heuristic, limit)
+                        for _ in range(repeats)]
+                row = {"planner": name, "heuristic": heuristic, "initial_epsilon": eps,
+                       **summarize(runs, optimum), "each": runs}
                 rows.append(row)
-                if heuristic == "dijkstra" and solution is not None:
-                    best.setdefault("dijkstra", (problem, solution))
-                print(f"{map_name:14s} {name:15s} {heuristic:15s} first "
-                      f"{_ms(row['first_solution_s'])} eps1 {_ms(row['time_to_epsilon_1_s'])} "
-                      f"cost {row['final_cost']} eps {row['final_epsilon']} "
-                      f"exp {row['expansions']}", flush=True)
-        # cost / ε is a lower bound on the optimum for the admissible heuristics only
-        bounds = [r["final_cost"] / r["final_epsilon"] for r in rows
-                  if r["solved"] and r["heuristic"] != "dijkstra"]
-        lower = max(bounds) if bounds else math.nan
-        for r in rows:
-            r["cost_over_lower_bound"] = (r["final_cost"] / lower if r["solved"] and lower > 0
-                                          else None)
-        entry = {"rows": rows, "optimal_cost_lower_bound": lower}
-        if "dijkstra" in best:
-            entry["dijkstra_heuristic_max_h_over_remaining"] = admissibility(*best["dijkstra"])
-        results["maps"][map_name] = entry
-    source, request = maps()["wall_gap_4x4"]
-    planner.set_occupancy_grid(source)
-    results["local_planner"] = bench_local(planner, request, 20 if args.quick else 60)
+                print(f"{map_name:13s} {name:15s} {heuristic:15s} first "
+                      f"{_ms(row['first_solution_s'])} cost {_num(row['first_cost'])} "
+                      f"| 1 s: {_num(row['cost_within_1s'])} | eps1 "
+                      f"{_ms(row['time_to_epsilon_1_s'])} | final {_num(row['final_cost'])} "
+                      f"eps {_num(row['final_epsilon'])} exp {row['expansions']}", flush=True)
+        planner.set_occupancy_grid(source)
+        results["maps"][map_name] = {
+            "optimum": optima.get(map_name), "rows": rows,
+            "dijkstra_heuristic": admissibility(planner, request, optimum, limit),
+            "loadavg_before": load_before, "loadavg_after": load_average()}
+    results.update(local_results(planner, all_maps, 20 if args.quick else 60, repeats))
     print("local planner", results["local_planner"], flush=True)
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps(results, indent=2))
+    RESULTS.write_text(json.dumps(results, indent=1))
     print(f"wrote {RESULTS}")
+    return 0
+
+
+def local_results(planner: FootstepPlanner, all_maps: dict, cycles: int, repeats: int) -> dict:
+    source, request = all_maps["wall_gap_4x4"]
+    load_before = load_average()
+    runs = [bench_local(planner, source, request, cycles) for _ in range(repeats)]
+    return {"local_planner": runs, "local_planner_loadavg": [load_before, load_average()]}
+
+
+def optimum_main(planner: FootstepPlanner, all_maps: dict, names: list[str]) -> int:
+    optima = json.loads(OPTIMUM.read_text()) if OPTIMUM.exists() else {}
+    for name in names:
+        source, request = all_maps[name]
+        print(f"{name}: exhaustive A* (euclidean_step) ...", flush=True)
+        load_before = load_average()
+        found = lattice_optimum(planner, source, request, limit=4 * 3600.0)
+        found.update(command=f"{COMMAND} --optimum --maps {name}",
+                     date=datetime.now(UTC).isoformat(), loadavg_before=load_before,
+                     loadavg_after=load_average())
+        print(name, found, flush=True)
+        optima[name] = found
+        OPTIMUM.parent.mkdir(parents=True, exist_ok=True)
+        OPTIMUM.write_text(json.dumps(optima, indent=1))
+    print(f"wrote {OPTIMUM}")
     return 0
 
 
 def _ms(seconds: float | None) -> str:
     return "   -   " if seconds is None else f"{seconds * 1e3:7.1f} ms"
+
+
+def _num(value: float | None) -> str:
+    return "  -  " if value is None else f"{value:.3f}"
 
 
 if __name__ == "__main__":

@@ -5,7 +5,8 @@
 - 2D: the sole rectangle grown by ``collision.margin`` must not touch a blocked cell. As in
   the anchor, the distance map answers most queries with one look-up (free when the distance at
   the rectangle's centre exceeds its circumradius, blocked when it is below its inradius); the
-  rest test the rectangle's cells.
+  rest test the rectangle's cells. The search itself uses the finer disc covers of
+  :mod:`~nao_footstep_planner.cell_cover` (same answers, fewer cell tests).
 - Height map: every cell under the sole is known, the height spread under it is at most
   ``terrain.planarity``; the sole then rests at the highest of those heights.
 
@@ -16,6 +17,9 @@ its **inverse height map** (IHM): the lowest point of the robot above the stance
 cell, ``min(swing_height, ihm_slope * distance to the landing sole)``.
 
 - 2D: every hull cell must be free (an obstacle of unknown height can not be stepped over).
+  The cells under the two soles may be counted in or not: they lie in the two (checked)
+  footprints. The search tests the hulls' covers (``sweeps.hull_covers``), built for all
+  candidate steps of a table at once.
 - Height map: the step is safe iff ``IHM(u, v) + z_stance + tolerance >= h(u, v)`` for all
   hull cells (the seed's whole-body check), so thin low bars under the swing are fine; the
   landing height must also stay within ``step_up`` / ``step_down`` of the stance sole.
@@ -24,28 +28,17 @@ cell, ``min(swing_height, ihm_slope * distance to the landing sole)``.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
-from nao_footstep_planner.geometry import FootShape, convex_hull, convex_signed_distances
+from nao_footstep_planner.cell_cover import TILE, CellCover, CellSet
+from nao_footstep_planner.geometry import FootShape, convex_signed_distances
 from nao_footstep_planner.lattice import Lattice, StepTable
 from nao_footstep_planner.params import PlannerParams
+from nao_footstep_planner.sweeps import hull_covers, polygon_covers, step_sweeps
 from nao_footstep_planner.terrain import Terrain2D, TerrainHeight
 
 QUICK_RADIUS = 0.2  # m: hulls up to this radius use the max-filter pre-test on height maps
-
-
-@dataclass(frozen=True)
-class CellSet:
-    """Cells relative to a base cell, with a circle (centre cell, radius [m]) containing all of
-    their centres, and per cell the IHM clearance [m] (sweeps only)."""
-
-    rows: np.ndarray
-    cols: np.ndarray
-    centre: tuple[int, int]  # (dix, diy)
-    radius: float
-    clearance: np.ndarray | None = None
 
 
 class FootstepChecker:
@@ -116,31 +109,56 @@ class FootstepChecker:
               landing: tuple[float, float, float]) -> CellSet:
         """Hull cells of a step (poses relative to the stance's base cell centre) without the
         cells under the two exact soles, with their IHM clearance."""
-        swing = 1 - stance_side
-        stance_corners = self.grown.corners(stance, stance_side)
-        landing_corners = self.grown.corners(landing, swing)
-        hull = convex_hull(np.vstack([stance_corners, landing_corners]))
-        cols, rows, centres = self._cells_in(hull, self.half_diag)
-        under = ((convex_signed_distances(self.exact.corners(stance, stance_side), centres) >= 0)
-                 | (convex_signed_distances(self.exact.corners(landing, swing), centres) >= 0))
-        cols, rows, centres = cols[~under], rows[~under], centres[~under]
-        # distance from each cell centre to the exact landing sole (0 inside)
-        cs, sn = math.cos(landing[2]), math.sin(landing[2])
-        ex, ey = centres[:, 0] - landing[0], centres[:, 1] - landing[1]
-        u, v = cs * ex + sn * ey, -sn * ex + cs * ey
-        y0, y1 = self.exact.y_range(swing)
-        du = np.maximum(np.maximum(self.exact.x_back - u, u - self.exact.x_front), 0.0)
-        dv = np.maximum(np.maximum(y0 - v, v - y1), 0.0)
-        tp = self.params.terrain
-        clearance = np.minimum(tp.swing_height, tp.ihm_slope * np.hypot(du, dv))
-        anchor = 0.5 * (stance_corners.mean(axis=0) + landing_corners.mean(axis=0))
-        return self._cell_set(cols, rows, centres, anchor, clearance)
+        return self.sweeps(stance, stance_side, [landing])[0]
 
-    def table_sweep(self, table: StepTable, entry: int) -> CellSet:
-        """The sweep of a table entry (callers cache it in ``table.sweeps``)."""
-        dix, diy, b, _ = table.rows[entry]
-        landing = (dix * self.cell, diy * self.cell, self.lattice.angle(b))
-        return self.sweep(table.stance_offset, table.stance_side, landing)
+    def sweeps(self, stance: tuple[float, float, float], stance_side: int,
+               landings: list[tuple[float, float, float]]) -> list[CellSet]:
+        """:meth:`sweep` for many landings from one stance (much faster than one by one)."""
+        tp = self.params.terrain
+        return step_sweeps(self.grown, self.exact, self.cell, tp.swing_height, tp.ihm_slope,
+                           stance, stance_side, landings)
+
+    def table_sweeps(self, table: StepTable, entries: list[int]) -> list[CellSet]:
+        """The sweeps of several table entries."""
+        return self.sweeps(table.stance_offset, table.stance_side,
+                           self._landings(table, entries))
+
+    def fill_sweeps(self, table: StepTable, entries: list[int]) -> None:
+        """Compute the missing ``table.sweeps`` of ``entries`` (height maps), in one batch."""
+        missing = [e for e in entries if e not in table.sweeps]
+        table.sweeps.update(zip(missing, self.table_sweeps(table, missing), strict=True))
+
+    def fill_covers(self, table: StepTable, entries: list[int]) -> None:
+        """Compute the missing ``table.covers`` of ``entries``: the 2D covers of their hulls
+        (:func:`~nao_footstep_planner.sweeps.hull_covers`), in one batch."""
+        missing = [e for e in entries if e not in table.covers]
+        covers = hull_covers(self.grown, self.cell, TILE, table.stance_offset,
+                             table.stance_side, self._landings(table, missing))
+        table.covers.update(zip(missing, covers, strict=True))
+
+    def footprint_covers(self) -> dict[tuple[int, int], CellCover]:
+        """2D covers of the margin-grown sole (plus half a cell diagonal) of every yaw bin and
+        side, by (bin, side): the same cells as :meth:`footprint`."""
+        keys, polygons, anchors = [], [], []
+        for side in (0, 1):
+            ox, oy = self.grown.centre_offset(side)
+            for b in range(self.lattice.bins):
+                theta = self.lattice.angle(b)
+                cs, sn = math.cos(theta), math.sin(theta)
+                keys.append((b, side))
+                polygons.append(self.grown.corners((0.0, 0.0, theta), side))
+                anchors.append((round((cs * ox - sn * oy) / self.cell),
+                                round((sn * ox + cs * oy) / self.cell)))
+        covers = polygon_covers(polygons, np.array(anchors, int), self.cell, TILE)
+        return dict(zip(keys, covers, strict=True))
+
+    def _landings(self, table: StepTable, entries: list[int]) -> list[tuple[float, float,
+                                                                            float]]:
+        out = []
+        for entry in entries:
+            dix, diy, b, _ = table.rows[entry]
+            out.append((dix * self.cell, diy * self.cell, self.lattice.angle(b)))
+        return out
 
     # --- landing ------------------------------------------------------------------------------
     def landing(self, ix: int, iy: int, b: int, side: int, key: int) -> float | None:
@@ -164,8 +182,12 @@ class FootstepChecker:
             return None, "outside the map"
         ix, iy = t.index(pose[0], pose[1])
         cx, cy = t.centre(ix, iy)
-        cells = self.footprint((pose[0] - cx, pose[1] - cy, pose[2]), side)
-        return self._land(ix, iy, cells)
+        local = (pose[0] - cx, pose[1] - cy, pose[2])
+        if self.is_2d:  # the cells of footprint(), as row runs
+            if self._runs_blocked(ix, iy, self.grown.corners(local, side)):
+                return None, "in collision (occupied, unknown or off-map cells under the foot)"
+            return 0.0, ""
+        return self._land(ix, iy, self.footprint(local, side))
 
     def _land(self, ix: int, iy: int, cells: CellSet) -> tuple[float | None, str]:
         t = self.terrain
@@ -218,6 +240,22 @@ class FootstepChecker:
         t = self.terrain
         ix, iy = t.index(stance[0], stance[1])
         cx, cy = t.centre(ix, iy)
-        cells = self.sweep((stance[0] - cx, stance[1] - cy, stance[2]), stance_side,
-                           (landing[0] - cx, landing[1] - cy, landing[2]))
-        return self.transition_ok(ix, iy, z_stance, cells)
+        stance = (stance[0] - cx, stance[1] - cy, stance[2])
+        landing = (landing[0] - cx, landing[1] - cy, landing[2])
+        if self.is_2d:  # the hull cells, as in the search (those under the soles included)
+            cover = hull_covers(self.grown, self.cell, TILE, stance, stance_side, [landing])[0]
+            return not self._runs_blocked(ix, iy, cover=cover)
+        return self.transition_ok(ix, iy, z_stance, self.sweep(stance, stance_side, landing))
+
+    def _runs_blocked(self, ix: int, iy: int, polygon: np.ndarray | None = None,
+                      cover: CellCover | None = None) -> bool:
+        """Whether a cell within half a cell diagonal of ``polygon`` (or of ``cover``'s set),
+        relative to cell (ix, iy), is blocked (2D)."""
+        if cover is None:
+            centre = np.rint(polygon.mean(axis=0) / self.cell).astype(int)
+            cover = polygon_covers([polygon], centre[None], self.cell, TILE)[0]
+        rows, first, last = cover.runs.T
+        count = last - first + 1
+        cols = np.repeat(first, count) + np.arange(int(count.sum())) - np.repeat(
+            np.cumsum(count) - count, count)
+        return bool(self.terrain.blocked[iy + np.repeat(rows, count), ix + cols].any())

@@ -95,29 +95,37 @@ def convex_signed_distances(polygon: np.ndarray, points: np.ndarray) -> np.ndarr
     (N, 2) of the signed distance to the edge line (>= 0 inside) [m]."""
     edges = np.roll(polygon, -1, axis=0) - polygon
     normals = np.column_stack([-edges[:, 1], edges[:, 0]])
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    normals /= np.hypot(normals[:, :1], normals[:, 1:])
     offsets = points[:, None, :] - polygon[None, :, :]
-    return np.min(np.einsum("mnk,nk->mn", offsets, normals), axis=1)
+    return np.min(offsets[..., 0] * normals[:, 0] + offsets[..., 1] * normals[:, 1], axis=1)
 
 
 def convex_hull(points: np.ndarray) -> np.ndarray:
     """Counter-clockwise convex hull (monotone chain) of points (M, 2)."""
-    pts = sorted(set(map(tuple, np.round(points, 12))))
+    return np.array(hull_chain(np.round(points, 12).tolist()))
+
+
+def hull_chain(points: list[list[float]]) -> list[tuple[float, float]]:
+    """Counter-clockwise convex hull vertices of points given as [x, y] lists (collinear and
+    repeated points dropped); fewer than three distinct points are returned as they are."""
+    pts = sorted(set(map(tuple, points)))
     if len(pts) < 3:
-        return np.array(pts)
+        return pts
 
     def half(sequence):
         chain: list[tuple[float, float]] = []
         for p in sequence:
-            while len(chain) >= 2 and ((chain[-1][0] - chain[-2][0]) * (p[1] - chain[-2][1])
-                                       - (chain[-1][1] - chain[-2][1]) * (p[0] - chain[-2][0])
-                                       ) <= 0:
+            px, py = p
+            while len(chain) >= 2:
+                (ax, ay), (bx, by) = chain[-2], chain[-1]
+                if (bx - ax) * (py - ay) - (by - ay) * (px - ax) > 0:
+                    break
                 chain.pop()
             chain.append(p)
         return chain
 
     lower, upper = half(pts), half(reversed(pts))
-    return np.array(lower[:-1] + upper[:-1])
+    return lower[:-1] + upper[:-1]
 
 
 def rectangles_apart(a: np.ndarray, b: np.ndarray, gap: float) -> np.ndarray:

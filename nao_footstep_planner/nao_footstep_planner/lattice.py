@@ -50,6 +50,7 @@ class StepTable:
     alternatives: list[list[int]]
     rows: list[tuple[int, int, int, float]] = field(default_factory=list)
     sweeps: dict = field(default_factory=dict)  # entry -> collision.CellSet, filled lazily
+    covers: dict = field(default_factory=dict)  # entry -> cell_cover.CellCover of its sweep
 
     def __post_init__(self) -> None:
         self.rows = list(zip(self.dix.tolist(), self.diy.tolist(), self.bins.tolist(),
@@ -57,6 +58,16 @@ class StepTable:
 
     def __len__(self) -> int:
         return len(self.rows)
+
+    def candidates(self, adaptive: bool = True) -> list[int]:
+        """The entries an expansion may pick: the nominal ones (first, in action order), then
+        their alternatives if ``adaptive``; each once."""
+        seen = dict.fromkeys(entry for entry in self.nominal if entry >= 0)
+        if adaptive:
+            for i, entry in enumerate(self.nominal):
+                if entry >= 0:
+                    seen.update(dict.fromkeys(self.alternatives[i]))
+        return list(seen)
 
 
 class Lattice:
@@ -73,6 +84,9 @@ class Lattice:
         reach = self.reach.max_reach + self.cell
         self._span = int(math.ceil(reach / self.cell))
         self._tables: dict[tuple[int, int], StepTable] = {}
+        # per (map width, terrain kind): the tables compiled by expansion.Expander (and its
+        # footprint covers), shared by all maps of that width
+        self.compiled: dict[tuple[int, str], dict] = {}
 
     # --- discretization ---------------------------------------------------------------------
     def angle(self, b: int) -> float:
@@ -147,8 +161,14 @@ class Lattice:
                                   np.rint((theta + at) / self.bin_width)]).astype(int)
         near = np.arange(-NEAR, NEAR + 1)
         box = np.stack(np.meshgrid(near, near, near, indexing="ij"), axis=-1).reshape(-1, 3)
-        grid = np.unique((centre[:, None, :] + box[None, :, :]).reshape(-1, 3), axis=0)
-        return grid[:, 0], grid[:, 1], grid[:, 2]
+        grid = (centre[:, None, :] + box[None, :, :]).reshape(-1, 3)
+        low = grid.min(axis=0)
+        size = grid.max(axis=0) - low + 1
+        code = np.unique(((grid[:, 0] - low[0]) * size[1] + grid[:, 1] - low[1]) * size[2]
+                         + grid[:, 2] - low[2])  # sorted like np.unique(grid, axis=0)
+        rest, gb = np.divmod(code, size[2])
+        gx, gy = np.divmod(rest, size[1])
+        return gx + low[0], gy + low[1], gb + low[2]
 
     def _match_actions(self, steps: np.ndarray, sign: int) -> tuple[list[int], list[list[int]]]:
         """Nearest table entry per action and the alternatives around it, nearest first."""

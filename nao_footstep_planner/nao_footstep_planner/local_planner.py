@@ -7,7 +7,10 @@ global footstep plan), picks the point ``lookahead`` metres further along the pa
 point nearest to the robot as the intermediate goal (yaw: the path direction there, or the
 final yaw at the end), and runs one A* pass (inflation ``epsilon``) with a hard time budget.
 If the budget runs out first, the plan is the path to the expanded state closest to the goal
-(smallest h), so every cycle returns steps within its budget.
+(smallest h), so every cycle returns steps within its budget. The default heuristic is the
+obstacle-aware 2D Dijkstra one (its coarse graph is built once per map, each cycle only runs
+the 2D search to its goal): with it a cycle reaches a goal 0.8 m ahead in tens of expansions,
+where the obstacle-blind RTR heuristic needed thousands (``docs/performance.md``).
 """
 
 from __future__ import annotations
@@ -25,9 +28,10 @@ from nao_footstep_planner.planner import (
     PlanRequest,
     RequestError,
 )
-from nao_footstep_planner.search import GOAL, anytime_search
+from nao_footstep_planner.search import GOAL, anytime_search, gc_paused
 
 Pose = tuple[float, float, float]
+BACK_OFF = 0.1  # m: how far the intermediate goal moves back when its feet would collide
 
 
 @dataclass
@@ -73,18 +77,31 @@ class LocalPlanner:
     def plan(self, start_left: Pose, start_right: Pose, path: np.ndarray,
              final_yaw: float | None = None, budget: float | None = None) -> LocalPlan:
         """One cycle: steps from the current soles toward the intermediate goal, within
-        ``budget`` [s] (default ``local.budget``)."""
+        ``budget`` [s] (default ``local.budget``). If the feet at the intermediate goal would
+        collide, the goal moves back along the path in ``BACK_OFF`` steps."""
+        with gc_paused():
+            return self._plan(start_left, start_right, path, final_yaw, budget)
+
+    def _plan(self, start_left: Pose, start_right: Pose, path: np.ndarray,
+              final_yaw: float | None, budget: float | None) -> LocalPlan:
         started = time.perf_counter()
         budget = self.params.budget if budget is None else budget
         centre = (0.5 * (start_left[0] + start_right[0]), 0.5 * (start_left[1] + start_right[1]))
-        goal = intermediate_goal(path, centre, self.params.lookahead, final_yaw)
-        request = PlanRequest(start_left, start_right, goal, planner="weighted_astar",
-                              initial_epsilon=self.params.epsilon,
-                              heuristic=self.params.heuristic)
-        try:
-            problem, settings = self.planner.prepare(request)
-        except RequestError as error:
-            return LocalPlan(False, str(error), goal=goal, time=time.perf_counter() - started)
+        lookahead = self.params.lookahead
+        while True:
+            goal = intermediate_goal(path, centre, lookahead, final_yaw)
+            request = PlanRequest(start_left, start_right, goal, planner="weighted_astar",
+                                  initial_epsilon=self.params.epsilon,
+                                  heuristic=self.params.heuristic)
+            try:
+                problem, settings = self.planner.prepare(request)
+                break
+            except RequestError as error:
+                lookahead -= BACK_OFF
+                if (not str(error).startswith("goal") or lookahead < BACK_OFF
+                        or time.perf_counter() - started > 0.5 * budget):
+                    return LocalPlan(False, str(error), goal=goal,
+                                     time=time.perf_counter() - started)
         remaining = max(0.0, budget - (time.perf_counter() - started))
         search = anytime_search(problem, list(START_KEYS.values()),
                                 initial_epsilon=self.params.epsilon,

@@ -115,9 +115,15 @@ class SearchParams:
     heuristic: str = "dijkstra"  # euclidean | euclidean_step | dijkstra | rtr (anchor: 2D path)
     time_limit: float = 2.0  # s, when the request gives <= 0
     initial_epsilon: float = 3.0  # when the request gives <= 0
-    epsilon_decrement: float = 0.5  # ARA*: ε <- max(1, ε - decrement) after each solution
+    # ARA* after each pass: ε <- max(1, min(ε - decrement, 1 + factor (ε - 1))); factor 1 is the
+    # linear schedule, 0.5 halves ε - 1 (3, 2, 1.5, 1.25, ...: better plans within a second)
+    epsilon_decrement: float = 0.1
+    epsilon_factor: float = 0.5
     max_expansions: int = 2000000  # hard cap per request
     dijkstra_resolution: float = 0.05  # m, grid of the 2D Dijkstra heuristic
+    # extra cost factor of the Dijkstra heuristic's path through passages narrower than the
+    # robot walking forward (clearance below separation / 2 + outer sole edge + margin)
+    dijkstra_narrow_penalty: float = 10.0
 
 
 @dataclass
@@ -126,8 +132,8 @@ class LocalParams:
 
     budget: float = 0.015  # s per cycle (50 Hz leaves 20 ms)
     lookahead: float = 0.8  # m along the global path to the intermediate goal
-    heuristic: str = "rtr"
-    epsilon: float = 1.5  # heuristic inflation (1 = plain aborting A*)
+    heuristic: str = "dijkstra"  # rtr: Missura & Bennewitz's, but here obstacle-blind
+    epsilon: float = 2.0  # heuristic inflation (1 = plain aborting A*)
 
 
 @dataclass
@@ -162,7 +168,9 @@ class PlannerParams:
         for name in (self.search.heuristic, self.local.heuristic):
             if name not in HEURISTICS:
                 raise ValueError(f"heuristic must be one of {HEURISTICS}, got '{name}'")
-        if self.search.initial_epsilon < 1 or self.search.epsilon_decrement <= 0:
-            raise ValueError("search.initial_epsilon must be >= 1, epsilon_decrement > 0")
+        if (self.search.initial_epsilon < 1 or self.search.epsilon_decrement <= 0
+                or not 0 < self.search.epsilon_factor <= 1):
+            raise ValueError("search.initial_epsilon must be >= 1, epsilon_decrement > 0, "
+                             "0 < epsilon_factor <= 1")
         if self.search.time_limit <= 0 or self.local.budget <= 0:
             raise ValueError("time limits must be positive")

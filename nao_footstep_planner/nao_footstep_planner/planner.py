@@ -9,6 +9,7 @@ frame (:mod:`nao_footstep_planner.terrain`).
 
 from __future__ import annotations
 
+import gc
 import math
 import time
 from dataclasses import dataclass, field, replace
@@ -16,11 +17,19 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from nao_footstep_planner.collision import FootstepChecker
-from nao_footstep_planner.geometry import LEFT, RIGHT, compose, rectangles_apart, relative_pose
-from nao_footstep_planner.heuristics import Heuristic, make_heuristic
-from nao_footstep_planner.lattice import Lattice, StepTable
+from nao_footstep_planner.expansion import CompiledTable, Expander
+from nao_footstep_planner.geometry import (
+    LEFT,
+    RIGHT,
+    compose,
+    rectangles_apart,
+    relative_pose,
+    wrap,
+)
+from nao_footstep_planner.heuristics import Heuristic, coarse_graph, make_heuristic
+from nao_footstep_planner.lattice import Lattice
 from nao_footstep_planner.params import HEURISTICS, PLANNERS, PlannerParams
-from nao_footstep_planner.search import GOAL, SearchResult, anytime_search
+from nao_footstep_planner.search import GOAL, SearchResult, anytime_search, gc_paused
 from nao_footstep_planner.terrain import MapSource, Terrain2D, TerrainHeight
 
 Pose = tuple[float, float, float]
@@ -72,7 +81,8 @@ class PlanResult:
     planner: str = ""
     heuristic: str = ""
     terrain: str = ""
-    solutions: list[tuple[float, float, float]] = field(default_factory=list)  # (s, cost, ε)
+    # every solution found, as (s since the request, cost, ε bound)
+    solutions: list[tuple[float, float, float]] = field(default_factory=list)
     expanded: list[FootPose] = field(default_factory=list)  # if record_expanded (map frame)
 
 
@@ -89,23 +99,33 @@ def goal_feet(goal: Pose, separation: float) -> tuple[Pose, Pose]:
 class FootstepProblem:
     """The lattice search graph of one request (implements search.SearchProblem).
 
-    Keys: ``((iy * cols + ix) * bins + b) * 2 + side`` for lattice states; ``START_KEYS`` for the
-    two start stances (continuous poses); ``search.GOAL``.
+    Keys: ``2 * ((iy * cols + ix) * bins + b) + side`` for lattice states (see
+    :mod:`~nao_footstep_planner.expansion`); ``START_KEYS`` for the two start stances
+    (continuous poses); ``search.GOAL``. ``cache_successors`` keeps every expanded state's
+    successor list (ARA* expands states again in later passes).
     """
 
-    def __init__(self, lattice: Lattice, checker: FootstepChecker, heuristic: Heuristic,
+    def __init__(self, lattice: Lattice, expander: Expander, heuristic: Heuristic,
                  starts: dict[int, Pose], start_z: dict[int, float],
-                 goals: dict[int, Pose], goal_z: dict[int, float]) -> None:
-        self.lattice, self.checker, self.h = lattice, checker, heuristic
+                 goals: dict[int, Pose], goal_z: dict[int, float],
+                 cache_successors: bool = True) -> None:
+        self.lattice, self.expander, self.h = lattice, expander, heuristic
+        self.checker = checker = expander.checker
         self.terrain = checker.terrain
-        self.cols = self.terrain.shape[1]
+        self.cols = expander.width
         self.bins = lattice.bins
         self.starts, self.start_z = starts, start_z
         self.goals, self.goal_z = goals, goal_z
         self.reach = lattice.reach
         self.max_reach = lattice.reach.max_reach + 1e-9
         self.step_cost = lattice.step_cost
-        self.adaptive = lattice.params.actions.adaptive
+        self.cache_successors = cache_successors
+        self.flat = checker.is_2d
+        self.position_only = getattr(heuristic, "position_only", False)
+        parts = getattr(heuristic, "parts", None)
+        self._position_part = parts[0] if parts else None
+        self._yaw_part = ([parts[1](lattice.angle(b)) for b in range(lattice.bins)] if parts
+                          else None)
         # the final step: other foot O onto its goal, then F onto its goal (stance O)
         self.tail_cost: dict[int, float] = {}
         for side in (LEFT, RIGHT):
@@ -116,18 +136,24 @@ class FootstepProblem:
                   and checker.transition_poses(goals[other], other, goal_z[other], goals[side]))
             if ok:
                 self.tail_cost[side] = math.hypot(step[0], step[1]) + self.step_cost
-        self._start_tables: dict[int, tuple[StepTable, int, int]] = {}
-        self._successors: dict[int, list[tuple[int, float]]] = {}
+        self._start_tables: dict[int, tuple[CompiledTable, int]] = {}
+        self._successors: dict[int, list[tuple[int, float, float]]] = {}
+        self._h: dict[int, float] = {}
         for side, pose in starts.items():
             ix, iy = self.terrain.index(pose[0], pose[1])
             cx, cy = self.terrain.centre(ix, iy)
-            table = lattice.build_table(side, (pose[0] - cx, pose[1] - cy, pose[2]),
-                                        near_actions=True)
-            self._start_tables[START_KEYS[side]] = (table, ix, iy)
+            offset = (pose[0] - cx, pose[1] - cy, pose[2])
+            b = lattice.angle_bin(pose[2])
+            if max(abs(offset[0]), abs(offset[1]), abs(wrap(pose[2] - lattice.angle(b)))) < 1e-9:
+                compiled = expander.compiled(side, b)  # a lattice pose (e.g. a planned step)
+            else:
+                compiled = expander.compile(lattice.build_table(side, offset, near_actions=True),
+                                            eager=False)
+            self._start_tables[START_KEYS[side]] = (compiled, expander.cell(ix, iy))
 
     # --- keys -------------------------------------------------------------------------------
     def key(self, ix: int, iy: int, b: int, side: int) -> int:
-        return (((iy * self.cols + ix) * self.bins + b) << 1) | side
+        return 2 * ((iy * self.cols + ix) * self.bins + b) + side
 
     def unpack(self, key: int) -> tuple[int, int, int, int]:
         rest, side = divmod(key, 2)
@@ -150,82 +176,71 @@ class FootstepProblem:
         if key < 0:
             p = self.foot_pose(key)
             return self.h(p.x, p.y, p.theta, p.side)
-        ix, iy, b, side = self.unpack(key)
-        x, y = self.terrain.centre(ix, iy)
-        return self.h(x, y, self.lattice.angle(b), side)
+        rest, side = divmod(key, 2)
+        cell, b = divmod(rest, self.bins)
+        return self._heuristic(key, cell, b, side)
+
+    def _heuristic(self, key: int, cell: int, b: int, side: int) -> float:
+        """h of a lattice state, cached per state, or per cell and side if h ignores the yaw
+        (``position_only``) or is the max of a position part and a yaw part (``parts``)."""
+        if self._yaw_part is not None:
+            slot = 2 * cell + side
+            value = self._h.get(slot)
+            if value is None:
+                iy, ix = divmod(cell, self.cols)
+                value = self._h[slot] = self._position_part(*self.terrain.centre(ix, iy), side)
+            return max(value, self._yaw_part[b])
+        slot = 2 * cell + side if self.position_only else key
+        value = self._h.get(slot)
+        if value is None:
+            iy, ix = divmod(cell, self.cols)
+            x, y = self.terrain.centre(ix, iy)
+            value = self._h[slot] = self.h(x, y, self.lattice.angle(b), side)
+        return value
 
     def successors(self, key: int) -> list[tuple[int, float]]:
-        found = self._successors.get(key)
-        if found is not None:  # ARA* passes expand states again
-            return found
-        found = self._successors[key] = self._compute_successors(key)
-        return found
+        """(successor key, step cost) pairs of a state (GOAL included when reachable)."""
+        return [(k, cost) for k, cost, _ in self.expand(key)]
 
-    def _compute_successors(self, key: int) -> list[tuple[int, float]]:
+    def expand(self, key: int) -> list[tuple[int, float, float]]:
+        """(successor key, step cost, successor heuristic) of a state; successors whose
+        heuristic is infinite (unreachable in the heuristic's 2D search) are left out."""
+        found = self._successors.get(key)
+        if found is not None:
+            return found
         if key < 0:
-            table, ix, iy = self._start_tables[key]
-            side = table.stance_side
+            ct, cell = self._start_tables[key]
+            side = ct.table.stance_side
             z = self.start_z[side]
             stance = self.starts[side]
-            cache = None
         else:
-            ix, iy, b, side = self.unpack(key)
-            table = self.lattice.table(side, b)
-            z = self.checker.landing(ix, iy, b, side, key)
+            rest, side = divmod(key, 2)
+            cell, b = divmod(rest, self.bins)
+            iy, ix = divmod(cell, self.cols)
+            ct = self.expander.compiled(side, b)
+            z = 0.0 if self.flat else self.checker.landing(ix, iy, b, side, key)
             x, y = self.terrain.centre(ix, iy)
             stance = (x, y, self.lattice.angle(b))
-            cache = (side, b)
-        out = self._expand(ix, iy, z, table, cache)
+        base = 2 * cell * self.bins
+        costs, key_offsets, cell_offsets, bins = ct.costs, ct.key_offsets, ct.cell_offsets, ct.bins
+        swing = 1 - side
+        h_cache, h_of, yaw_part = self._h, self._heuristic, self._yaw_part
+        position_only = self.position_only or yaw_part is not None
+        out = []
+        for c in self.expander.expand(cell, z, ct):
+            k = base + key_offsets[c]
+            h = h_cache.get(2 * (cell + cell_offsets[c]) + swing if position_only else k)
+            if h is None:
+                h = h_of(k, cell + cell_offsets[c], bins[c], swing)
+            elif yaw_part is not None:
+                h = max(h, yaw_part[bins[c]])
+            if h < math.inf:
+                out.append((k, costs[c], h))
         goal_cost = self._goal_cost(stance, side, z)
         if goal_cost is not None:
-            out.append((GOAL, goal_cost))
-        return out
-
-    def _expand(self, ix: int, iy: int, z: float, table: StepTable,
-                cache: tuple[int, int] | None) -> list[tuple[int, float]]:
-        swing = 1 - table.stance_side
-        rows, bins, cols = table.rows, self.bins, self.cols
-        checker = self.checker
-        landings = checker.landings
-        transition_ok = checker.transition_ok
-        flat = checker.is_2d
-        sweeps = table.sweeps if cache is not None else {}
-        status: dict[int, int] = {}  # entry -> successor key, or -1 if not viable
-        out: list[tuple[int, float]] = []
-        taken: set[int] = set()
-
-        def viable(entry: int) -> int:
-            dix, diy, tb, _ = rows[entry]
-            nx, ny = ix + dix, iy + diy
-            key = (((ny * cols + nx) * bins + tb) << 1) | swing
-            z_land = landings.get(key, False)
-            if z_land is False:
-                z_land = checker.landing(nx, ny, tb, swing, key)
-            if z_land is None or (not flat and not checker.height_step_ok(z, z_land)):
-                return -1
-            cells = sweeps.get(entry)
-            if cells is None:
-                cells = checker.table_sweep(table, entry)
-                sweeps[entry] = cells
-            return key if transition_ok(ix, iy, z, cells) else -1
-
-        for i, entry in enumerate(table.nominal):
-            if entry < 0:
-                continue
-            key = status.get(entry)
-            if key is None:
-                key = status[entry] = viable(entry)
-            if key < 0 and self.adaptive:
-                for alt in table.alternatives[i]:
-                    key = status.get(alt)
-                    if key is None:
-                        key = status[alt] = viable(alt)
-                    if key >= 0:
-                        entry = alt
-                        break
-            if key >= 0 and entry not in taken:
-                taken.add(entry)
-                out.append((key, rows[entry][3]))
+            out.append((GOAL, goal_cost, 0.0))
+        if self.cache_successors:
+            self._successors[key] = out
         return out
 
     def _goal_cost(self, stance: Pose, side: int, z: float) -> float | None:
@@ -267,17 +282,28 @@ class FootstepPlanner:
         self.lattice = Lattice(self.params)
         self.terrains: dict[str, Terrain2D | TerrainHeight] = {}
         self.checkers: dict[str, FootstepChecker] = {}
+        self.expanders: dict[str, Expander] = {}
+        self.warm = False  # after warm_up, a new map's width gets all its tables compiled
 
     def warm_up(self) -> None:
-        """Build every step table and the sweeps of its nominal actions now (about a second)
-        instead of during the first requests. Sweeps depend on the parameters only."""
+        """Build every step table and the 2D sweep covers of all its candidate steps (nominal
+        and alternatives) now (a second or two) instead of during the first requests. Both
+        depend on the parameters only; height-map sweeps are built per table on first use.
+        From then on, each new map also gets its width-dependent tables (once per width, about
+        0.1 s) and the dijkstra heuristic's coarse graph built when it is set. The objects
+        alive afterwards are moved out of the garbage collector's reach (``gc.freeze``): they
+        live as long as the planner, and scanning them made every collection slow."""
         self.lattice.warm_up()
         probe = FootstepChecker(Terrain2D(MapSource(np.zeros((1, 1), np.int8), 1.0),
                                           self.lattice.cell), self.lattice, self.params)
-        for table in self.lattice.tables():
-            for entry in set(table.nominal):
-                if entry >= 0 and entry not in table.sweeps:
-                    table.sweeps[entry] = probe.table_sweep(table, entry)
+        adaptive = self.params.actions.adaptive
+        with gc_paused():
+            for table in self.lattice.tables():
+                probe.fill_covers(table, table.candidates(adaptive))
+            self.warm = True
+        gc.freeze()  # the tables live as long as the planner: keep them out of collections
+        for kind in self.terrains:
+            self._prepare_map(kind)
 
     def set_occupancy_grid(self, source: MapSource) -> None:
         """Use a new occupancy grid (values -1, 0..100) for 2D planning."""
@@ -286,6 +312,8 @@ class FootstepPlanner:
                             cp.unknown_is_obstacle)
         self.terrains["2d"] = terrain
         self.checkers["2d"] = FootstepChecker(terrain, self.lattice, self.params)
+        self.expanders["2d"] = Expander(self.checkers["2d"])
+        self._prepare_map("2d")
 
     def set_height_map(self, source: MapSource) -> None:
         """Use a new height map (heights [m], NaN unknown) for height-map planning."""
@@ -293,6 +321,8 @@ class FootstepPlanner:
                                 self.params.collision.unknown_is_obstacle)
         self.terrains["height_map"] = terrain
         self.checkers["height_map"] = FootstepChecker(terrain, self.lattice, self.params)
+        self.expanders["height_map"] = Expander(self.checkers["height_map"])
+        self._prepare_map("height_map")
 
     def terrain_kind(self, requested: str = "") -> str:
         """The terrain a request uses (raises RequestError if its map is missing)."""
@@ -310,6 +340,10 @@ class FootstepPlanner:
     # --- planning -----------------------------------------------------------------------------
     def plan(self, request: PlanRequest) -> PlanResult:
         """Validate and plan; failures come back as ``success=False`` with the reason."""
+        with gc_paused():
+            return self._plan(request)
+
+    def _plan(self, request: PlanRequest) -> PlanResult:
         started = time.perf_counter()
         try:
             problem, settings = self.prepare(request)
@@ -317,14 +351,16 @@ class FootstepPlanner:
             return PlanResult(False, str(error), planning_time=time.perf_counter() - started)
         planner, eps0, limit = settings["planner"], settings["epsilon"], settings["time_limit"]
         final = 1.0 if planner != "weighted_astar" else eps0
-        remaining = max(0.0, limit - (time.perf_counter() - started))
+        setup = time.perf_counter() - started
+        remaining = max(0.0, limit - setup)
         search = anytime_search(problem, list(START_KEYS.values()), initial_epsilon=eps0,
                                 final_epsilon=final,
                                 epsilon_decrement=self.params.search.epsilon_decrement,
+                                epsilon_factor=self.params.search.epsilon_factor,
                                 time_limit=remaining,
                                 max_expansions=self.params.search.max_expansions,
                                 record_expanded=request.record_expanded)
-        return self.result(problem, search, settings, time.perf_counter() - started)
+        return self.result(problem, search, settings, time.perf_counter() - started, setup)
 
     def prepare(self, request: PlanRequest) -> tuple[FootstepProblem, dict]:
         """Check a request and build its search problem (raises RequestError)."""
@@ -363,18 +399,38 @@ class FootstepPlanner:
                    for side, pose in starts.items()}
         goal_z = {side: self._foot_height(checker, f"goal {SIDE_NAMES[side]} foot", pose, side)
                   for side, pose in goals.items()}
-        sp_h = self.params.collision.margin + self.params.foot.y_inner
         heuristic = make_heuristic(heuristic_name, (goals[LEFT], goals[RIGHT]), self.lattice,
-                                   terrain, sp.dijkstra_resolution, clearance=sp_h,
-                                   max_rise=self.params.terrain.swing_height)
-        problem = FootstepProblem(self.lattice, checker, heuristic, starts, start_z, goals,
-                                  goal_z)
+                                   terrain, **self._dijkstra_settings())
+        problem = FootstepProblem(self.lattice, self.expanders[kind], heuristic, starts, start_z,
+                                  goals, goal_z)
         if not problem.tail_cost:
             raise RequestError("goal stance is not feasible: the two goal soles are not one "
                                "reachable, collision-free step apart")
         settings = {"planner": planner, "epsilon": eps0, "time_limit": limit,
                     "heuristic": heuristic_name, "terrain": kind}
         return problem, settings
+
+    def _dijkstra_settings(self) -> dict:
+        """The dijkstra heuristic's 2D grid: ``dijkstra_resolution``, the sole origin's
+        clearance (inner half width plus margin), the robot's (half the width of the two soles
+        side by side, plus margin) and the height jump that counts as a wall."""
+        sp, margin, foot = self.params.search, self.params.collision.margin, self.params.foot
+        return {"dijkstra_resolution": sp.dijkstra_resolution,
+                "clearance": margin + foot.y_inner, "max_rise": self.params.terrain.swing_height,
+                "body": margin + foot.y_outer + 0.5 * foot.separation,
+                "narrow_penalty": sp.dijkstra_narrow_penalty}
+
+    def _prepare_map(self, kind: str) -> None:
+        """After warm_up: a new map's width-dependent tables and the dijkstra heuristic's
+        coarse graph, built when the map arrives rather than in its first request."""
+        if not self.warm:
+            return
+        with gc_paused():
+            if kind == "2d":
+                self.expanders[kind].compile_all()
+            settings = self._dijkstra_settings()
+            coarse_graph(self.terrains[kind], settings.pop("dijkstra_resolution"), **settings)
+        gc.freeze()
 
     def _foot_height(self, checker: FootstepChecker, what: str, pose: Pose, side: int) -> float:
         z, reason = checker.landing_pose(pose, side)
@@ -391,8 +447,9 @@ class FootstepPlanner:
         return z
 
     def result(self, problem: FootstepProblem, search: SearchResult, settings: dict,
-               elapsed: float) -> PlanResult:
-        """Turn a search result into a map-frame :class:`PlanResult`."""
+               elapsed: float, setup: float = 0.0) -> PlanResult:
+        """Turn a search result into a map-frame :class:`PlanResult`; ``setup`` [s] is the
+        time before the search started (solution times count from the request)."""
         terrain = problem.terrain
         base = PlanResult(False, planning_time=elapsed, expansions=search.expansions,
                           planner=settings["planner"], heuristic=settings["heuristic"],
@@ -417,7 +474,7 @@ class FootstepPlanner:
         base.success = True
         base.steps = [self._to_map(terrain, p) for p in poses[1:]]
         base.cost, base.epsilon = solution.cost, solution.epsilon
-        base.solutions = [(s.time, s.cost, s.epsilon) for s in search.solutions]
+        base.solutions = [(setup + s.time, s.cost, s.epsilon) for s in search.solutions]
         return base
 
     @staticmethod

@@ -48,6 +48,11 @@ class Reachability:
         self.shape = FootShape.from_params(foot)
         self.max_reach = float(np.max(np.linalg.norm(self.polygon, axis=1)))
         self._stance = self.shape.corners((0.0, 0.0, 0.0), RIGHT)[None]
+        edges = np.roll(self.polygon, -1, axis=0) - self.polygon
+        normals = np.column_stack([-edges[:, 1], edges[:, 0]])
+        normals /= np.hypot(normals[:, :1], normals[:, 1:])
+        self._edges = [tuple(v) + tuple(n) for v, n in zip(self.polygon.tolist(),
+                                                            normals.tolist(), strict=True)]
 
     def feasible(self, dx: np.ndarray, dy: np.ndarray, dtheta: np.ndarray,
                  swing_side: int) -> np.ndarray:
@@ -64,7 +69,15 @@ class Reachability:
         return inside
 
     def is_feasible(self, step: tuple[float, float, float], swing_side: int) -> bool:
-        """One step (dx, dy, dθ) of the ``swing_side`` foot."""
+        """One step (dx, dy, dθ) of the ``swing_side`` foot (the polygon and yaw tests of
+        :meth:`feasible` in plain Python first: most single queries fail them)."""
+        sign = side_sign(swing_side)
+        x, y, t = step[0], sign * step[1], sign * step[2]
+        for vx, vy, nx, ny in self._edges:
+            if (x - vx) * nx + (y - vy) * ny < -EPS:
+                return False
+        if not self.theta_min - EPS <= t <= self.theta_max + EPS:
+            return False
         return bool(self.feasible(step[0], step[1], step[2], swing_side)[0])
 
     def step_cost(self, step: tuple[float, float, float], step_cost: float) -> float:

@@ -13,17 +13,21 @@ consistent heuristic).
 - **Aborting A***: one pass that stops at a time budget and, without a solution, returns the
   path to the expanded state closest to the goal (smallest h).
 
-The graph is given by a :class:`SearchProblem`: integer state keys, ``successors(key)`` as
-(key, cost) pairs, ``heuristic(key)``, and a distinguished ``GOAL`` key that is never expanded
-(the goal test is "GOAL's g is at most the smallest f in OPEN", i.e. GOAL would be popped next).
+The graph is given by a :class:`SearchProblem`: integer state keys, ``expand(key)`` as
+(key, cost, heuristic of key) triples, ``heuristic(key)`` (for the start keys), and a
+distinguished ``GOAL`` key that is never expanded (the goal test is "GOAL's g is at most the
+smallest f in OPEN", i.e. GOAL would be popped next). OPEN is a binary heap with lazy deletion
+(stale entries are skipped when popped), ties broken towards smaller h.
 """
 
 from __future__ import annotations
 
+import gc
 import heapq
 import math
 import time
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -32,7 +36,7 @@ TIME_CHECK_EVERY = 16  # expansions between two clock reads
 
 
 class SearchProblem(Protocol):
-    def successors(self, key: int) -> Iterable[tuple[int, float]]: ...
+    def expand(self, key: int) -> Iterable[tuple[int, float, float]]: ...
 
     def heuristic(self, key: int) -> float: ...
 
@@ -67,17 +71,49 @@ class SearchResult:
 def anytime_search(problem: SearchProblem, starts: Iterable[int], initial_epsilon: float = 1.0,
                    final_epsilon: float = 1.0, epsilon_decrement: float = 0.5,
                    time_limit: float = math.inf, max_expansions: int = 10**9,
-                   keep_best: bool = False, record_expanded: bool = False) -> SearchResult:
+                   keep_best: bool = False, record_expanded: bool = False,
+                   epsilon_factor: float = 1.0) -> SearchResult:
     """ARA* from every key in ``starts`` (g = 0) to ``GOAL``; see the module docstring.
 
     ``initial_epsilon == final_epsilon`` gives a single weighted-A* (or A*) pass. The search
     stops when ε reached ``final_epsilon`` with a solution, when OPEN is empty, or at the time
-    limit [s] / expansion limit. ``keep_best`` tracks the expanded state of smallest h for
+    limit [s] / expansion limit. Between passes ε becomes
+    ``max(final_epsilon, min(ε - epsilon_decrement, 1 + epsilon_factor (ε - 1)))``: with the
+    default factor 1 the classic linear schedule, with a factor below 1 a geometric one that
+    spends fewer passes at large ε. ``keep_best`` tracks the expanded state of smallest h for
     aborting A*.
+
+    Python's cyclic garbage collector is paused meanwhile: the search allocates hundreds of
+    thousands of containers without reference cycles, and the collector's repeated passes
+    over them halved the expansion rate.
     """
+    with gc_paused():
+        return _anytime_search(problem, starts, initial_epsilon, final_epsilon,
+                               epsilon_decrement, epsilon_factor, time_limit, max_expansions,
+                               keep_best, record_expanded)
+
+
+@contextmanager
+def gc_paused() -> Iterator[None]:
+    """Pause Python's cyclic garbage collector (reference counting still frees everything)
+    for a bounded piece of work that allocates many containers without cycles."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def _anytime_search(problem: SearchProblem, starts: Iterable[int], initial_epsilon: float,
+                    final_epsilon: float, epsilon_decrement: float, epsilon_factor: float,
+                    time_limit: float,
+                    max_expansions: int, keep_best: bool, record_expanded: bool
+                    ) -> SearchResult:
     started = time.perf_counter()
     deadline = started + time_limit
-    successors, heuristic = problem.successors, problem.heuristic
+    expand, heuristic = problem.expand, problem.heuristic
     inf = math.inf
     g: dict[int, float] = {}
     parent: dict[int, int] = {}
@@ -105,7 +141,7 @@ def anytime_search(problem: SearchProblem, starts: Iterable[int], initial_epsilo
 
     def improve_path() -> str:
         nonlocal expansions, g_goal, best_key, best_h
-        pop, push = heapq.heappop, heapq.heappush
+        pop, push, g_get = heapq.heappop, heapq.heappush, g.get
         while heap:
             f, hv, s = heap[0]
             if open_f.get(s) != f:
@@ -126,20 +162,16 @@ def anytime_search(problem: SearchProblem, starts: Iterable[int], initial_epsilo
             if expansions >= max_expansions:
                 return "expansion_limit"
             gs = g[s]
-            for s2, cost in successors(s):
+            for s2, cost, h2 in expand(s):
                 ng = gs + cost
-                if ng < g.get(s2, inf):
+                if ng < g_get(s2, inf):
                     if s2 == GOAL:
                         g[GOAL], parent[GOAL] = ng, s
                         g_goal = ng
                         continue
-                    h2 = h_cache.get(s2)
-                    if h2 is None:
-                        h2 = heuristic(s2)
-                        h_cache[s2] = h2
-                    if h2 == inf:
-                        continue
-                    g[s2], parent[s2] = ng, s
+                    g[s2] = ng
+                    parent[s2] = s
+                    h_cache[s2] = h2
                     if s2 in closed:
                         incons.add(s2)
                     else:
@@ -173,7 +205,7 @@ def anytime_search(problem: SearchProblem, starts: Iterable[int], initial_epsilo
         if time.perf_counter() > deadline:
             result.stop_reason = "time_limit"
             break
-        eps = max(final_epsilon, eps - epsilon_decrement)
+        eps = max(final_epsilon, min(eps - epsilon_decrement, 1.0 + epsilon_factor * (eps - 1.0)))
         members = set(open_f) | incons
         incons.clear()
         closed.clear()

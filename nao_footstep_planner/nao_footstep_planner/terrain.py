@@ -43,6 +43,7 @@ class PlanningGrid:
         self.rows = int(math.ceil(self.size[1] / cell - 1e-9))
         self.shape = (self.rows + 2 * PAD, self.cols + 2 * PAD)
         self._cos, self._sin = math.cos(source.origin[2]), math.sin(source.origin[2])
+        self.cache: dict = {}  # per-map results of other modules (e.g. the heuristic's graph)
 
     # --- frames -------------------------------------------------------------------------------
     def to_grid(self, pose: tuple[float, float, float]) -> tuple[float, float, float]:
@@ -106,10 +107,6 @@ class Terrain2D(PlanningGrid):
         self.blocked = self._resample(blocked, True)
         self.distance = (ndimage.distance_transform_edt(~self.blocked) * cell).astype(np.float32)
 
-    def passable(self, clearance: float) -> np.ndarray:
-        """Cells whose centre is at least ``clearance`` [m] from every blocked cell."""
-        return self.distance >= clearance
-
 
 class TerrainHeight(PlanningGrid):
     """Height map [m] on the lattice; unknown cells are +inf (``unknown_is_obstacle``) or -inf
@@ -135,11 +132,11 @@ class TerrainHeight(PlanningGrid):
             self._max_filters[radius_cells] = found
         return found
 
-    def passable(self, clearance: float, max_rise: float) -> np.ndarray:
-        """Cells at least ``clearance`` [m] from any cell where the height jumps by more than
-        ``max_rise`` [m] between neighbours, or that is blocked (+inf)."""
+    def wall_distance(self, max_rise: float) -> np.ndarray:
+        """Distance [m] from each cell centre to the nearest cell where the height jumps by
+        more than ``max_rise`` [m] between neighbours, or that is blocked (+inf)."""
         finite = np.isfinite(self.heights)
         h = np.where(finite, self.heights, 0.0)
         spread = ndimage.maximum_filter(h, size=3) - ndimage.minimum_filter(h, size=3)
         wall = (spread > max_rise) | (self.heights == np.inf)
-        return ndimage.distance_transform_edt(~wall) * self.cell >= clearance
+        return ndimage.distance_transform_edt(~wall) * self.cell

@@ -104,8 +104,10 @@ def test_aborting_local_planner_returns_steps_within_its_budget(plan_checker):
     local = LocalPlanner(planner)
     path = np.array([[0.3, 1.0], [1.2, 1.0], [1.6, 1.5], [3.5, 1.5]])
     feet = ((0.3, 1.05, 0.0), (0.3, 0.95, 0.0))
+    planner.params.local.lookahead = 2.5  # a goal behind the wall: not reached in 2 ms
     tiny = local.plan(*feet, path, budget=0.002)
     assert tiny.success and tiny.steps and not tiny.reached_goal  # aborted: partial steps
+    planner.params.local.lookahead = 0.8
     plan_checker(_as_result(tiny, feet), planner.params, grid, 0.01, (0.0, 0.0))
     roomy = local.plan(*feet, path, budget=5.0)
     assert roomy.success and roomy.reached_goal
