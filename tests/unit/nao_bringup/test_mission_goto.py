@@ -51,16 +51,16 @@ def nodes(system: str) -> set[str]:
     return {n.name for n in load_system_file(system).nodes}
 
 
-def test_office_mission_goes_through_the_doorway_and_back():
+def test_office_mission_goes_through_the_doorway_and_across_the_room():
     mission = load_mission("office")
     assert (mission.system, mission.world) == ("navigate", "office")
     assert mission.gotos and not mission.walks and mission.record
     kinds = [type(step) for step in mission.steps]
     assert kinds == [StandStep, GotoStep, GotoStep, StandStep]
-    into_room, back = mission.steps[1], mission.steps[2]
+    into_room, across = mission.steps[1], mission.steps[2]
     assert 1.6 < into_room.x < 2.4 and into_room.y < 2.5 - 0.5  # past the doorway
     assert into_room.yaw == pytest.approx(-math.pi / 2) and into_room.planner == "arastar"
-    assert 2.5 < back.y < 3.5  # the corridor
+    assert into_room.x + 0.5 < across.x < 4.0 and across.y < 2.5 - 0.5  # still in the room
     check_system(mission, "navigate", nodes("navigate"))  # the system can run it
     assert parse_mission(mission.to_data()) == mission
 
