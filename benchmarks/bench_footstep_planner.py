@@ -187,16 +187,17 @@ def bench_local(planner: FootstepPlanner, source: MapSource, request: PlanReques
                      for a, b in zip(plan.steps, plan.steps[1:], strict=False)])
     local = LocalPlanner(planner)
     times, reached, steps, failures = [], 0, [], 0
-    feet = {0: plan.start_left, 1: plan.start_right}
     sequence = plan.steps[:-2]
-    for i in range(cycles):
+    stances = [{0: plan.start_left, 1: plan.start_right}]  # the feet after each global step
+    for step in sequence:
+        stances.append({**stances[-1], step.side: step})
+    for i in range(cycles):  # walk along the global plan
+        feet = stances[(i * len(sequence)) // cycles]
         result = local.plan(feet[0].pose, feet[1].pose, path, final_yaw=request.goal[2])
         times.append(result.time)
         reached += result.reached_goal
         failures += not result.success
         steps.append(len(result.steps))
-        step = sequence[(i * len(sequence)) // cycles]  # walk along the global plan
-        feet[step.side] = step
     times = np.array(times) * 1e3
     lp = planner.params.local
     return {"cycles": cycles, "budget_ms": lp.budget * 1e3, "heuristic": lp.heuristic,
