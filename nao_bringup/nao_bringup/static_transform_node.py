@@ -23,6 +23,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+from nao_common.lean_spin_node import spin_waking
 from nao_common.tf_tree import quaternion_from_rpy
 from tf2_msgs.msg import TFMessage
 
@@ -61,11 +62,7 @@ def main(args: list[str] | None = None) -> None:
     node = None
     try:
         node = StaticTransformPublisher()
-        # Nothing ever wakes a node that only has a latched publisher: rclpy.spin then missed
-        # SIGTERM (its handler shuts the context down but does not wake the wait set). Waking
-        # every 0.5 s ends it within that.
-        while rclpy.ok(context=node.context):
-            rclpy.spin_once(node, timeout_sec=0.5)
+        spin_waking(node)  # an idle node must still end on SIGTERM
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ValueError as error:

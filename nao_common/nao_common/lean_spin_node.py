@@ -113,3 +113,16 @@ def _take_and_call(subscription: Subscription) -> None:
         subscription.callback(message_and_info[0])
     else:
         subscription.callback(*message_and_info)
+
+
+def spin_waking(node: Node, period: float = 0.5) -> None:
+    """``rclpy.spin`` that wakes at least every ``period`` [s] until the context shuts down.
+
+    A node with nothing to wait on (only a latched publisher, or no map yet) sleeps in
+    ``rclpy.spin`` through SIGTERM: rclpy's handler shuts the context down but does not wake
+    the wait set. Waking every ``period`` ends it within that.
+    """
+    import rclpy
+
+    while rclpy.ok(context=node.context):
+        rclpy.spin_once(node, timeout_sec=period)

@@ -25,6 +25,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
 from nao_common.dataclass_params import from_flat, to_flat
+from nao_common.lean_spin_node import spin_waking
 from nao_common.tf_tree import TransformTree, matrix, planar_pose
 from nao_footstep_planner.conversions import map_source, markers_msg, plan_msg, pose_2d
 from nao_footstep_planner.params import PlannerParams
@@ -151,9 +152,7 @@ def main(args: list[str] | None = None) -> None:
     node = None
     try:
         node = PlannerNode()
-        # Wake at least every 0.5 s: an idle rclpy.spin (no map, no /tf yet) can miss SIGTERM.
-        while rclpy.ok(context=node.context):
-            rclpy.spin_once(node, timeout_sec=0.5)
+        spin_waking(node)  # an idle node must still end on SIGTERM
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -216,6 +216,12 @@ class CliSession:
             self.node.destroy_client(client)
 
 
+def add_spin_time(parser: argparse.ArgumentParser) -> None:
+    """The listings' ``--spin-time`` option (minimum discovery wait, :data:`DISCOVERY_TIME`)."""
+    parser.add_argument("--spin-time", type=float, default=DISCOVERY_TIME,
+                        help=f"minimum time to wait for discovery [s] (default {DISCOVERY_TIME:g})")
+
+
 def visible_names(names_and_types: dict[str, list[str]],
                   include_hidden: bool) -> dict[str, list[str]]:
     """Sorted ``{name: types}`` without hidden names (a part starting with ``_``) unless asked."""

@@ -34,7 +34,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = verbs.add_parser("list", help="list the actions of the graph")
     p.add_argument("-t", "--show-types", action="store_true", help="also print the types")
     p.add_argument("-c", "--count-actions", action="store_true", help="only print the count")
-    _add_spin_time(p)
+    _graph.add_spin_time(p)
     p.set_defaults(func=_list)
 
     p = verbs.add_parser("type", help="type of an action")
@@ -47,7 +47,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("action_name")
     p.add_argument("-t", "--show-types", action="store_true", help="also print the types")
     p.add_argument("-c", "--count", action="store_true", help="only print the counts")
-    _add_spin_time(p)
+    _graph.add_spin_time(p)
     p.set_defaults(func=_info)
 
     p = verbs.add_parser("send_goal", help="send a goal given as YAML and wait for the result")
@@ -61,11 +61,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         f"(default {_graph.DEFAULT_TIMEOUT:g}); the result is awaited without "
                         "limit (Ctrl-C stops waiting)")
     p.set_defaults(func=_send_goal)
-
-
-def _add_spin_time(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--spin-time", type=float, default=_graph.DISCOVERY_TIME,
-                        help="minimum time to wait for discovery [s]")
 
 
 def _actions(session: CliSession) -> dict[str, list[str]]:

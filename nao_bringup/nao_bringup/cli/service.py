@@ -27,7 +27,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("-c", "--count-services", action="store_true", help="only print the count")
     p.add_argument("--include-hidden-services", action="store_true",
                    help="also list hidden services (a name component starts with '_')")
-    _add_spin_time(p)
+    _graph.add_spin_time(p)
     p.set_defaults(func=_list)
 
     p = verbs.add_parser("type", help="type of a service")
@@ -40,7 +40,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("service_type")
     p.add_argument("-c", "--count-services", action="store_true")
     p.add_argument("--include-hidden-services", action="store_true")
-    _add_spin_time(p)
+    _graph.add_spin_time(p)
     p.set_defaults(func=_find)
 
     p = verbs.add_parser("call", help="call a service with a request given as YAML")
@@ -52,11 +52,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="seconds to wait for the service, and then for its response "
                         f"(default {_graph.DEFAULT_TIMEOUT:g})")
     p.set_defaults(func=_call)
-
-
-def _add_spin_time(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--spin-time", type=float, default=_graph.DISCOVERY_TIME,
-                        help="minimum time to wait for discovery [s]")
 
 
 def _visible(session: CliSession, include_hidden: bool) -> dict[str, list[str]]:

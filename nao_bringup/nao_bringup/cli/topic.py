@@ -42,7 +42,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="list published and subscribed topics with endpoint counts")
     p.add_argument("--include-hidden-topics", action="store_true",
                    help="also list hidden topics (a name component starts with '_')")
-    _add_spin_time(p)
+    _graph.add_spin_time(p)
     p.set_defaults(func=_list)
 
     p = verbs.add_parser("info", help="type and endpoints of a topic")
@@ -61,7 +61,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("topic_type")
     p.add_argument("-c", "--count-topics", action="store_true")
     p.add_argument("--include-hidden-topics", action="store_true")
-    _add_spin_time(p)
+    _graph.add_spin_time(p)
     p.set_defaults(func=_find)
 
     p = verbs.add_parser("echo", help="print messages of a topic as YAML")
@@ -122,12 +122,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="number of latest messages the statistics use")
     _add_bounds(p)
     p.set_defaults(func=_bw)
-
-
-def _add_spin_time(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--spin-time", type=float, default=_graph.DISCOVERY_TIME,
-                        help="minimum time to wait for discovery [s] (default "
-                             f"{_graph.DISCOVERY_TIME:g})")
 
 
 def _add_timeout(parser: argparse.ArgumentParser, what: str) -> None:
