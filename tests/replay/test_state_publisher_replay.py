@@ -54,8 +54,9 @@ def test_state_publisher_reproduces_the_recorded_tf(tmp_path):
     received: list[TFMessage] = []
     static: list[bytes] = []
     description: list[bytes] = []
-    node.create_subscription(TFMessage, "/tf", received.append,
-                             QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
+    tf_subscription = node.create_subscription(
+        TFMessage, "/tf", received.append,
+        QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
     node.create_subscription(TFMessage, "/tf_static", static.append, LATCHED, raw=True)
     node.create_subscription(String, "/robot_description", description.append, LATCHED, raw=True)
     executor = rclpy.executors.SingleThreadedExecutor(context=context)
@@ -64,8 +65,16 @@ def test_state_publisher_reproduces_the_recorded_tf(tmp_path):
     spinner.start()
     try:
         with load_system(system_file, log_dir=tmp_path / "log", stream=None):
+            # Both hops must be matched before the first message: the player waits for the
+            # state publisher's /joint_states reader, and we wait for its /tf writer here
+            # (a reader that has not matched a writer yet drops what it sends).
+            deadline = time.monotonic() + 30.0
+            while tf_subscription.get_publisher_count() == 0 and time.monotonic() < deadline:
+                time.sleep(0.05)
+            assert tf_subscription.get_publisher_count() > 0, "no /tf publisher matched"
             play = subprocess.run([NAO, "bag", "play", str(BAG), "--topics", "/joint_states",
-                                   "--clock", "100", "--wait-for-subscribers", "30"],
+                                   "--clock", "100", "--wait-for-subscribers", "30",
+                                   "--delay", "1.0"],
                                   capture_output=True, text=True, timeout=120, cwd=tmp_path)
             assert play.returncode == 0, play.stderr
             time.sleep(1.0)  # the last transforms in flight
