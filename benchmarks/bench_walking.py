@@ -59,7 +59,8 @@ def summary(plan, record: WalkRecord, duration: float) -> dict[str, object]:
     return {"steps": len(plan), "fell": record.fell, "landings": len(record.landings),
             "max_landing_error_m": round(position, 4),
             "max_landing_yaw_error_deg": round(math.degrees(yaw), 2),
-            "cop_inside_single_support": round(record.cop_inside_fraction, 4),
+            "cop_in_support_polygon": round(record.cop_in_support_fraction, 4),
+            "cop_inside_stance_sole": round(record.cop_inside_fraction, 4),
             "final_torso": [round(v, 4) for v in torso[-1]],
             "duration_s": round(duration, 2)}
 
@@ -253,8 +254,8 @@ def main() -> int:
                  "transfer_duration_s": WalkParams().gait.transfer_duration},
     }
     results["odometry_drift_5m"] = odometry_drift()
-    results["speed_forward"] = speed_sweep("vx", [0.1, 0.15, 0.2, 0.25, 0.28, 0.3], 24)
-    results["speed_lateral"] = speed_sweep("vy", [0.05, 0.1, 0.12, 0.15], 16)
+    results["speed_forward"] = speed_sweep("vx", [0.1, 0.15, 0.2, 0.25, 0.28, 0.3, 0.32], 24)
+    results["speed_lateral"] = speed_sweep("vy", [0.05, 0.1, 0.12, 0.15, 0.18], 16)
     results["speed_turn"] = speed_sweep("wz", [0.4, 0.6, 0.8, 1.0, 1.2], 16)
     results["preview_qp_vs_lqr"] = preview_comparison()
     results["zmp_vs_cpg"] = cpg_comparison()

@@ -43,7 +43,7 @@ class GaitParams:
     """Timing and shape of the gait (defaults for the simulated NAO)."""
 
     step_duration: float = 0.3  # s, single support
-    transfer_duration: float = 0.05  # s, double support between steps
+    transfer_duration: float = 0.02  # s, double support between steps
     start_duration: float = 0.5  # s, first double support (CoM onto the first stance foot)
     stop_duration: float = 0.5  # s, last double support (CoM back between the feet)
     swing_height: float = 0.012  # m, apex of the swing above the higher support

@@ -57,7 +57,7 @@ class StabilizerParams:
     """Feedback on the measured state (see ``stabilizer``). Gains in rad per unit."""
 
     enabled: bool = True
-    ankle_gyro_gain: tuple[float, float] = (0.0, 0.0)  # rad per rad/s on ankle (roll, pitch)
+    ankle_gyro_gain: tuple[float, float] = (0.05, 0.05)  # rad per rad/s on ankle (roll, pitch)
     attitude_gain: tuple[float, float] = (0.0, 0.0)  # rad per rad torso tilt on stance hip
     attitude_damping: tuple[float, float] = (0.0, 0.0)  # rad per rad/s on stance hip
     com_gain: float = 0.0  # m CoM command shift per m of capture-point error
@@ -89,9 +89,9 @@ class FallParams:
 class VelocityParams:
     """``/cmd_vel`` walking: steps generated on the fly."""
 
-    max_forward: float = 0.25  # m/s (8.75 cm steps at 0.35 s)
+    max_forward: float = 0.30  # m/s (9.6 cm steps at 0.32 s)
     max_backward: float = 0.15  # m/s
-    max_lateral: float = 0.10  # m/s
+    max_lateral: float = 0.15  # m/s
     max_turn: float = 1.0  # rad/s (0.7 rad turn-out steps)
     steps_ahead: int = 3  # steps kept planned beyond the current one
     timeout: float = 0.5  # s without /cmd_vel -> stop

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
+from scipy.spatial import ConvexHull
 
 from nao_description.dimensions import SOLE_X_RANGE, sole_y_range
 from nao_description.joints import JOINT_NAMES
@@ -36,6 +37,9 @@ from nao_walking.walk_controller import (
     TickOutput,
     WalkController,
 )
+
+TOUCHDOWN_FORCE = 5.0
+"""N on a foot's FSRs that count it as in contact (the controller's touchdown force)."""
 
 
 @dataclass
@@ -70,7 +74,8 @@ class WalkRecord:
     phases: list[int] = field(default_factory=list)
     landings: list[Landing] = field(default_factory=list)
     single_support_ticks: int = 0
-    cop_inside_ticks: int = 0
+    cop_inside_ticks: int = 0  # CoP inside the stance sole
+    cop_in_support_ticks: int = 0  # CoP inside the support polygon of the loaded feet
     tick_seconds: list[float] = field(default_factory=list)
     fell: bool = False
     fall_time: float | None = None
@@ -80,6 +85,14 @@ class WalkRecord:
         """Share of single-support ticks with the measured CoP inside the stance sole."""
         return self.cop_inside_ticks / self.single_support_ticks if self.single_support_ticks \
             else 1.0
+
+    @property
+    def cop_in_support_fraction(self) -> float:
+        """Share of single-support ticks (of the schedule) with the measured CoP inside the
+        support polygon: the convex hull of the soles that carry load (the stance sole alone
+        until the swing foot touches down)."""
+        return self.cop_in_support_ticks / self.single_support_ticks \
+            if self.single_support_ticks else 1.0
 
     def max_landing_error(self) -> tuple[float, float]:
         """(largest position error [m], largest yaw error [rad]) over the landings."""
@@ -203,8 +216,9 @@ class SimWalk:
         if status.phase == PHASE_SINGLE_SUPPORT:
             r.single_support_ticks += 1
             stance = "l" if status.support == SUPPORT_LEFT else "r"
-            if self._cop_inside(stance):
-                r.cop_inside_ticks += 1
+            inside_stance, inside_support = self._cop_inside(stance)
+            r.cop_inside_ticks += inside_stance
+            r.cop_in_support_ticks += inside_support
         if status.steps_done > self._last_done and self._plan:
             for index in range(self._last_done, min(status.steps_done, len(self._plan))):
                 step = self._plan[index]
@@ -212,20 +226,31 @@ class SimWalk:
                     step.side)))
             self._last_done = status.steps_done
 
-    def _cop_inside(self, stance: str) -> bool:
-        """Is the CoP of both feet (FSRs, ground-truth sole poses) inside the stance sole?"""
+    def _cop_inside(self, stance: str) -> tuple[bool, bool]:
+        """Is the CoP of both feet (FSRs, ground-truth sole poses) inside (the stance sole,
+        the support polygon)? The support polygon is the convex hull of the soles with at
+        least ``TOUCHDOWN_FORCE`` on their FSRs, the stance sole always among them."""
         pressure = self.sim.foot_pressure()
         total = pressure.left_total + pressure.right_total
         if total < 1.0:
-            return False
-        points = []
+            return False, False
+        points, corners = [], []
         for side, force, cop in (("l", pressure.left_total, pressure.left_cop),
                                  ("r", pressure.right_total, pressure.right_cop)):
             site = self.sim.data.site(f"{side}_sole")
-            rotation = site.xmat.reshape(3, 3)
-            points.append(force * (site.xpos[:2] + rotation[:2, :2] @ cop))
+            rotation = site.xmat.reshape(3, 3)[:2, :2]
+            points.append(force * (site.xpos[:2] + rotation @ cop))
+            if side == stance or force >= TOUCHDOWN_FORCE:
+                (x0, x1), (y0, y1) = SOLE_X_RANGE, sole_y_range(side)
+                local = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
+                corners.append(site.xpos[:2] + local @ rotation.T)
         cop_world = sum(points) / total
         site = self.sim.data.site(f"{stance}_sole")
         local = site.xmat.reshape(3, 3)[:2, :2].T @ (cop_world - site.xpos[:2])
         (x0, x1), (y0, y1) = SOLE_X_RANGE, sole_y_range(stance)
-        return bool(x0 <= local[0] <= x1 and y0 <= local[1] <= y1)
+        inside_stance = bool(x0 <= local[0] <= x1 and y0 <= local[1] <= y1)
+        if inside_stance or len(corners) == 1:
+            return inside_stance, inside_stance
+        hull = ConvexHull(np.vstack(corners))
+        return False, bool(np.all(hull.equations[:, :2] @ cop_world + hull.equations[:, 2]
+                                  <= 1e-9))

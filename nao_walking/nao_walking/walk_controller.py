@@ -488,8 +488,10 @@ class WalkController:
         """At the last tick of a transfer (both feet down), measure where the foot that just
         landed stands relative to the other one (FK of the encoders) and re-anchor the
         remaining schedule on it (see ``GaitSchedule.relocate``). Skipped when that foot is
-        not really down (less than 10 N on its FSRs, or its sole more than 5 mm above or
-        tilted against the other sole), and the shift is clipped to ``relocate_limit``."""
+        not really down: its sole more than 5 mm above or tilted against the other sole, or
+        more than 1.5 mm above it with less than 10 N on its FSRs (after a short transfer the
+        landed foot carries only 2-7 N at this tick, though flat on the floor). The shift is
+        clipped to ``relocate_limit``."""
         if not (self.params.stabilizer.enabled and self.params.stabilizer.relocate):
             return
         schedule = self.schedule
@@ -514,9 +516,10 @@ class WalkController:
         load = sensors.force_left if landed == "l" else sensors.force_right
         kin = self.estimator.kin
         relative = kin.frame_pose(f"{anchor}_sole").actInv(kin.frame_pose(f"{landed}_sole"))
-        if load < 10.0 or abs(relative.translation[2]) > 0.005 or (
-                relative.rotation[2, 2] < math.cos(0.05)):
-            return
+        height = abs(relative.translation[2])
+        if height > 0.005 or relative.rotation[2, 2] < math.cos(0.05) or (
+                load < 10.0 and height > 0.0015):
+            return  # not down: loaded and flat within 5 mm, or flat within 1.5 mm
         anchor_se3 = pin.SE3(pin.utils.rotate("z", anchor_pose.yaw),
                              np.array([anchor_pose.x, anchor_pose.y, 0.0]))
         # Torsional slip of the anchor foot is invisible to the kinematics: the IMU heading

@@ -77,7 +77,9 @@ def test_walk_one_metre_through_the_action(ros_node, tmp_path):
     params = WalkParams()
     left, right = nominal_feet()
     step_time = params.gait.step_duration + params.gait.transfer_duration
-    steps = velocity_plan(left, right, VelocityCommand(0.1), 29, step_time, 0.1, params.limits)
+    count = math.ceil(1.02 * 1.0 / (0.1 * step_time))  # steps for 1 m at 0.1 m/s
+    steps = velocity_plan(left, right, VelocityCommand(0.1), count, step_time, 0.1,
+                          params.limits)
     with system(tmp_path):
         assert wait_until(lambda: client.server_is_ready() and states and truths, 60.0)
         # Let the blend into the walking posture finish (2 s of sim time).
@@ -145,7 +147,7 @@ def test_cmd_vel_walks_and_bad_velocities_stop_safely(ros_node, tmp_path):
         assert wait_until(lambda: states and truths and pub.get_subscription_count() > 0, 60.0)
         assert wait_until(lambda: states[-1].header.stamp.sec >= 2, 60.0)
         start = truths[-1].pose.pose.position
-        drive(0.5, 4.0)  # clipped to the 0.25 m/s limit, reached at 0.25 m/s² per step
+        drive(0.5, 4.0)  # clipped to the 0.30 m/s limit, reached at 0.25 m/s² per step
         assert any(s.phase == 2 for s in states[-200:])
         drive(math.nan, 0.2)  # NaN: stop
         assert wait_until(lambda: states[-1].phase == PHASE_STANDING, 60.0)
@@ -154,4 +156,4 @@ def test_cmd_vel_walks_and_bad_velocities_stop_safely(ros_node, tmp_path):
         end = truths[-1].pose.pose.position
         assert all(s.phase != 4 for s in states)  # never FALLEN
     moved = end.x - start.x
-    assert 0.4 < moved < 1.2, f"moved {moved:.2f} m"  # about 4 s at <= 0.25 m/s, then slowing
+    assert 0.4 < moved < 1.2, f"moved {moved:.2f} m"  # about 4 s at <= 0.30 m/s, then slowing

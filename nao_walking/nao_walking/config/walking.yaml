@@ -5,7 +5,7 @@ walking:
     control_period: 0.01
     mode: zmp_preview
     stiffness: 1.0
-    gait: {step_duration: 0.3, transfer_duration: 0.05, start_duration: 0.5, stop_duration: 0.5,
+    gait: {step_duration: 0.3, transfer_duration: 0.02, start_duration: 0.5, stop_duration: 0.5,
       swing_height: 0.012, travel_delay: 0.0, zmp_offset_x: 0.015, zmp_offset_inward: 0.0}
     limits: {max_forward: 0.1, max_backward: 0.06, min_width: 0.088, max_width: 0.2,
       max_turn_out: 0.7, max_turn_in: 0.15, max_step_height: 0.05, max_swing_height: 0.06,
@@ -17,7 +17,7 @@ walking:
     feedforward: {enabled: true, dynamic_scale: 1.0, torque_margin: 0.9, velocity_feedback: 0.0}
     stabilizer:
       enabled: true
-      ankle_gyro_gain: [0.0, 0.0]
+      ankle_gyro_gain: [0.05, 0.05]
       attitude_gain: [0.0, 0.0]
       attitude_damping: [0.0, 0.0]
       com_gain: 0.0
@@ -29,7 +29,7 @@ walking:
       max_correction: 0.15
     estimator: {velocity_filter: 0.03}
     fall: {max_tilt: 0.6, min_height: 0.2, fallen_stiffness: 0.2}
-    velocity: {max_forward: 0.25, max_backward: 0.15, max_lateral: 0.1, max_turn: 1.0,
+    velocity: {max_forward: 0.3, max_backward: 0.15, max_lateral: 0.15, max_turn: 1.0,
       steps_ahead: 3, timeout: 0.5, acceleration: [0.25, 0.25, 1.5]}
     cpg: {period: 0.7, lift: 0.1, push: 0.0, lateral: 0.12, max_swing: 0.12, ramp: 1.0}
     odom_frame: odom
