@@ -53,6 +53,12 @@ def run_plan(segments, params: WalkParams | None = None, timeout: float = 200.0
     return plan, record, sim.sim.time - start
 
 
+def steps_for(distance: float, speed: float) -> int:
+    """Steps of a velocity plan covering ``distance`` [m] at ``speed`` [m/s] (default gait)."""
+    gait = WalkParams().gait
+    return int(round(distance / (speed * (gait.step_duration + gait.transfer_duration))))
+
+
 def summary(plan, record: WalkRecord, duration: float) -> dict[str, object]:
     position, yaw = record.max_landing_error()
     torso = np.array(record.torso_truth)
@@ -196,7 +202,7 @@ def preview_comparison() -> dict[str, object]:
     for solver in ("lqr", "qp"):
         params = WalkParams()
         params.preview.solver = solver
-        plan, record, duration = run_plan([(VelocityCommand(0.1), 30)], params)
+        plan, record, duration = run_plan([(VelocityCommand(0.1), steps_for(1.0, 0.1))], params)
         out[f"sim_walk_{solver}"] = summary(plan, record, duration) | tracking(record) | {
             "tick": tick_times(record)}
     return out
@@ -204,7 +210,7 @@ def preview_comparison() -> dict[str, object]:
 
 def cpg_comparison(distance: float = 2.0) -> dict[str, object]:
     """The same course (2 m straight at 0.1 m/s commanded) with the ZMP walk and the CPG."""
-    steps = int(round(distance / 0.035))
+    steps = steps_for(distance, 0.1)
     plan, record, duration = run_plan([(VelocityCommand(0.1), steps)])
     zmp = summary(plan, record, duration) | tracking(record)
     params = WalkParams()
@@ -228,7 +234,7 @@ def cpg_comparison(distance: float = 2.0) -> dict[str, object]:
 
 
 def odometry_drift(distance: float = 5.0) -> dict[str, float]:
-    plan, record, _ = run_plan([(VelocityCommand(0.1), int(round(distance / 0.035)))])
+    plan, record, _ = run_plan([(VelocityCommand(0.1), steps_for(distance, 0.1))])
     truth = np.array(record.torso_truth)[-1]
     odom = np.array(record.torso_odometry)[-1]
     walked = float(np.hypot(*truth[:2]))

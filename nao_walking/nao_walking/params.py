@@ -89,7 +89,7 @@ class FallParams:
 class VelocityParams:
     """``/cmd_vel`` walking: steps generated on the fly."""
 
-    max_forward: float = 0.30  # m/s (9.6 cm steps at 0.32 s)
+    max_forward: float = 0.32  # m/s (the 10 cm step limit caps it at 0.3125 m/s)
     max_backward: float = 0.15  # m/s
     max_lateral: float = 0.15  # m/s
     max_turn: float = 1.0  # rad/s (0.7 rad turn-out steps)
