@@ -19,9 +19,12 @@ recorded per map.
 (same successor function). ARA*'s ε is a proof only with an admissible, consistent heuristic
 (euclidean, euclidean_step); the dijkstra heuristic is not admissible, so its "ε = 1" is not a
 proof. ``--optimum`` computes the true lattice optimum of the 4 x 4 maps by exhaustive A* with
-the consistent euclidean_step heuristic (array-backed, about 20 million states: tens of
-minutes) and writes ``benchmarks/results/footstep_planner_optimum.json``; the main run then
-reports every cost over that optimum. The dijkstra heuristic's admissibility is measured along
+the consistent euclidean_step heuristic in the compiled core (about 10 million expansions:
+about a minute per map) and writes ``benchmarks/results/footstep_planner_optimum.json``; the
+main run then reports every cost over that optimum. ``--proof`` times the **proved optimum**:
+A* (ε = 1) in the compiled core with the admissible geodesic heuristic, to the end (its cost
+must equal the exhaustive optimum), ``--repeats`` times per map, into the main results.
+The dijkstra heuristic's admissibility is measured along
 the best plan: max over its states of h(s) / (remaining cost of that plan), and at the start
 against the optimum. The local planner (aborting A*, 15 ms budget) is timed over cycles along a
 global plan.
@@ -31,7 +34,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import heapq
 import json
 import math
 import platform
@@ -46,7 +48,7 @@ import numpy as np
 from nao_footstep_planner.local_planner import LocalPlanner
 from nao_footstep_planner.params import PlannerParams
 from nao_footstep_planner.planner import START_KEYS, FootstepPlanner, PlanRequest
-from nao_footstep_planner.search import GOAL, anytime_search, gc_paused
+from nao_footstep_planner.search import GOAL, anytime_search
 from nao_footstep_planner.terrain import MapSource
 from nao_mapping.map_io import load_occupancy_map, resolve_path
 
@@ -54,7 +56,7 @@ RESULTS = Path(__file__).resolve().parent / "results" / "footstep_planner.json"
 OPTIMUM = RESULTS.with_name("footstep_planner_optimum.json")
 COMMAND = ".venv/bin/python benchmarks/bench_footstep_planner.py"
 PLANNERS = (("astar", 1.0), ("weighted_astar", 3.0), ("arastar", 3.0))
-HEURISTICS = ("euclidean", "euclidean_step", "dijkstra")
+HEURISTICS = ("euclidean", "euclidean_step", "geodesic", "dijkstra")
 WITHIN = 1.0  # s: the "cost within 1 s" column (the goal for the optimal plan)
 
 
@@ -80,7 +82,8 @@ def maps() -> dict[str, tuple[MapSource, PlanRequest]]:
         blobs[(xx - cx) ** 2 + (yy - cy) ** 2 <= r * r] = 100
     blobs[:40, :40] = 0
     blobs[-40:, -40:] = 0
-    out["blobs_4x4"] = (MapSource(blobs, 0.01), feet((0.3, 0.2, 0.6), (3.7, 3.7, 0.8)))
+    # start and goal 0.35 / 0.4 m from the walls: the soles keep a 0.1 m margin
+    out["blobs_4x4"] = (MapSource(blobs, 0.01), feet((0.35, 0.35, 0.6), (3.6, 3.6, 0.8)))
     strips = room()
     for i, x in enumerate((100, 200, 300)):
         strips[:, x:x + 2] = 100  # 2 cm strips with one opening each
@@ -208,74 +211,23 @@ def bench_local(planner: FootstepPlanner, source: MapSource, request: PlanReques
 
 
 # --- the exact lattice optimum --------------------------------------------------------------
-class ArrayLandings:
-    """The expander's landing cache (key -> 0.0 free / None blocked) as one byte per key."""
-
-    def __init__(self, size: int) -> None:
-        self.state = np.zeros(size, np.int8)  # 0 unknown, 1 free, 2 blocked
-
-    def get(self, key: int, default=None):
-        v = self.state[key]
-        return default if v == 0 else (0.0 if v == 1 else None)
-
-    def __contains__(self, key: int) -> bool:
-        return bool(self.state[key])
-
-    def __getitem__(self, key: int):
-        if not self.state[key]:
-            raise KeyError(key)
-        return self.get(key)
-
-    def __setitem__(self, key: int, z) -> None:
-        self.state[key] = 1 if z is not None else 2
-
-
-def lattice_optimum(planner: FootstepPlanner, source: MapSource, request: PlanRequest,
-                    limit: float, report: float = 60.0) -> dict:
-    """The optimal plan cost on the lattice: A* with the consistent euclidean_step heuristic
-    (so no state needs re-expanding), g, closed set and landing cache in arrays."""
+def proved_optimum(planner: FootstepPlanner, source: MapSource, request: PlanRequest,
+                   heuristic: str, limit: float) -> dict:
+    """A* (ε = 1) to the end in the compiled core, on a freshly set map."""
     planner.set_occupancy_grid(source)
-    problem, _ = planner.prepare(dataclasses.replace(request, heuristic="euclidean_step"))
-    problem.cache_successors = False
-    shape = problem.terrain.shape
-    size = 2 * shape[0] * shape[1] * planner.lattice.bins
-    g = np.full(size, np.inf)
-    closed = np.zeros(size, bool)
-    problem.expander.landings = problem.checker.landings = ArrayLandings(size)
-    heap = [(problem.heuristic(k), 0.0, k) for k in START_KEYS.values()]
-    heapq.heapify(heap)
-    g_goal, expansions = math.inf, 0
-    started = last = time.perf_counter()
-    with gc_paused():
-        while heap:
-            f, gs, s = heapq.heappop(heap)
-            if s == GOAL:
-                return {"cost": gs, "expansions": expansions,
-                        "time_s": time.perf_counter() - started}
-            if s >= 0:
-                if closed[s] or gs > g[s]:
-                    continue
-                closed[s] = True
-            expansions += 1
-            for s2, cost, h2 in problem.expand(s):
-                ng = gs + cost
-                if s2 == GOAL:
-                    if ng < g_goal:
-                        g_goal = ng
-                        heapq.heappush(heap, (ng, ng, GOAL))
-                elif ng < g[s2]:
-                    g[s2] = ng
-                    heapq.heappush(heap, (ng + h2, ng, s2))
-            if expansions % 4096 == 0:
-                now = time.perf_counter()
-                if now - last > report:
-                    print(f"  {expansions} expansions, f {f:.3f}, open {len(heap)}, "
-                          f"{now - started:.0f} s", flush=True)
-                    last = now
-                if now - started > limit:
-                    return {"cost": None, "f_reached": f, "expansions": expansions,
-                            "time_s": now - started}
-    return {"cost": math.inf, "expansions": expansions, "time_s": time.perf_counter() - started}
+    req = dataclasses.replace(request, planner="astar", heuristic=heuristic, time_limit=limit)
+    max_expansions = planner.params.search.max_expansions
+    planner.params.search.max_expansions = 10**9
+    cpu = time.process_time()
+    try:
+        result = planner.plan(req)
+    finally:
+        planner.params.search.max_expansions = max_expansions
+    return {"heuristic": heuristic, "cost": result.cost if result.success else None,
+            "epsilon": result.epsilon if result.success else None,
+            "time_s": result.planning_time, "cpu_s": time.process_time() - cpu,
+            "expansions": result.expansions, "message": result.message,
+            "loadavg": load_average()}
 
 
 def main() -> int:
@@ -286,6 +238,8 @@ def main() -> int:
     parser.add_argument("--maps", nargs="*", help="map names (default: all)")
     parser.add_argument("--optimum", action="store_true",
                         help="compute the exact lattice optima (slow) instead")
+    parser.add_argument("--proof", action="store_true",
+                        help="time the proved optimum (compiled A*, geodesic) into the results")
     parser.add_argument("--local-only", action="store_true",
                         help="re-run only the local planner into the existing results")
     args = parser.parse_args()
@@ -298,6 +252,24 @@ def main() -> int:
     names = args.maps or list(all_maps)
     if args.optimum:
         return optimum_main(planner, all_maps, args.maps or [n for n in names if "4x4" in n])
+    if args.proof:
+        results = json.loads(RESULTS.read_text())
+        optima = json.loads(OPTIMUM.read_text()) if OPTIMUM.exists() else {}
+        for name in args.maps or [n for n in names if "4x4" in n]:
+            source, request = all_maps[name]
+            runs = [proved_optimum(planner, source, request, "geodesic", 600.0)
+                    for _ in range(repeats)]
+            optimum = (optima.get(name) or {}).get("cost")
+            entry = {"runs": runs, "median_time_s": median([r["time_s"] for r in runs]),
+                     "exhaustive_optimum": optimum,
+                     "equals_optimum": bool(optimum) and all(
+                         r["cost"] is not None and abs(r["cost"] - optimum) < 1e-9
+                         for r in runs)}
+            results.setdefault("proved_optimum", {})[name] = entry
+            print(name, entry["median_time_s"], [r["cost"] for r in runs],
+                  [r["expansions"] for r in runs], entry["equals_optimum"], flush=True)
+            RESULTS.write_text(json.dumps(results, indent=1))
+        return 0
     if args.local_only:
         results = json.loads(RESULTS.read_text())
         results.update(local_results(planner, all_maps, 20 if args.quick else 60, repeats))
@@ -351,9 +323,9 @@ def optimum_main(planner: FootstepPlanner, all_maps: dict, names: list[str]) -> 
     optima = json.loads(OPTIMUM.read_text()) if OPTIMUM.exists() else {}
     for name in names:
         source, request = all_maps[name]
-        print(f"{name}: exhaustive A* (euclidean_step) ...", flush=True)
+        print(f"{name}: exhaustive A* (euclidean_step, compiled) ...", flush=True)
         load_before = load_average()
-        found = lattice_optimum(planner, source, request, limit=4 * 3600.0)
+        found = proved_optimum(planner, source, request, "euclidean_step", 4 * 3600.0)
         found.update(command=f"{COMMAND} --optimum --maps {name}",
                      date=datetime.now(UTC).isoformat(), loadavg_before=load_before,
                      loadavg_after=load_average())

@@ -24,6 +24,10 @@ its length):
   forward rate is not a lower bound (turning gaits move a foot further per cost over a few
   steps) and the grid path is not the shortest path; the benchmark measures by how much it
   underestimates and overestimates. States the 2D search can not reach get +inf (pruned).
+- ``geodesic``: ``max(euclidean_step, ρ G)``, the cost rate of a virtual point between the
+  feet times a grid bound of its obstacle-aware path length (2D maps; see
+  :mod:`~nao_footstep_planner.geodesic`). Admissible (under that module's stated assumption);
+  the search re-opens states where its grid rounding breaks consistency.
 - ``rtr``: rotate-translate-rotate: turn towards the goal, walk, turn to the goal yaw, priced
   with the best forward and turning step costs of the action set (Missura & Bennewitz use an
   obstacle-aware variant). Not admissible; fast guidance for the local planner.
@@ -38,6 +42,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from nao_footstep_planner.geodesic import centre_of, geodesic_field
 from nao_footstep_planner.geometry import LEFT, RIGHT, wrap
 from nao_footstep_planner.lattice import Lattice
 from nao_footstep_planner.terrain import Terrain2D, TerrainHeight
@@ -57,13 +62,13 @@ def make_heuristic(name: str, goal: tuple[Pose, Pose], lattice: Lattice,
                    terrain: Terrain2D | TerrainHeight | None = None,
                    dijkstra_resolution: float = 0.05,
                    clearance: float = 0.04, max_rise: float = 0.04, body: float = 0.0,
-                   narrow_penalty: float = 0.0) -> Heuristic:
+                   narrow_penalty: float = 0.0, margin: float = 0.0) -> Heuristic:
     """A heuristic ``h(x, y, θ, side)`` for states of foot ``side`` at grid-frame (x, y, θ).
 
     ``goal`` is (left goal pose, right goal pose). ``terrain`` is needed by ``dijkstra``;
     ``clearance`` [m] is its hard inflation, ``body`` [m] and ``narrow_penalty`` its soft one
     (:class:`DistanceField`), ``max_rise`` [m] the height jump that counts as a wall on height
-    maps.
+    maps; ``margin`` [m] the collision margin of the soles (geodesic).
     """
     k = step_factor(lattice)
     half = 0.5 * math.hypot(goal[0][0] - goal[1][0], goal[0][1] - goal[1][1])
@@ -79,6 +84,20 @@ def make_heuristic(name: str, goal: tuple[Pose, Pose], lattice: Lattice,
             return k * max(0.0, math.hypot(x - cx, y - cy) - half) + tail
         euclidean_step.position_only = True
         return euclidean_step
+    if name == "geodesic":
+        if not isinstance(terrain, Terrain2D):
+            raise ValueError("the geodesic heuristic needs a 2D map")
+        field = geodesic_field(terrain, lattice, margin, (cx, cy, 0.0), half)
+        bound, rate = field.bound, field.bound.rate
+
+        def geodesic(x: float, y: float, theta: float, side: int) -> float:
+            px, py = centre_of(bound, x, y, theta, side)
+            d = field.distance(px, py)
+            if d == math.inf:
+                return math.inf
+            return max(k * max(0.0, math.hypot(x - cx, y - cy) - half) + tail, rate * d)
+        geodesic.field = field
+        return geodesic
     if name == "dijkstra":
         if terrain is None:
             raise ValueError("the dijkstra heuristic needs a map")

@@ -29,7 +29,7 @@ STEP_POLYGON_X = (-0.04, 0.08, 0.07, 0.05, 0.0, -0.03)
 STEP_POLYGON_Y = (0.09, 0.09, 0.12, 0.14, 0.16, 0.13)
 
 PLANNERS = ("astar", "weighted_astar", "arastar")
-HEURISTICS = ("euclidean", "euclidean_step", "dijkstra", "rtr")
+HEURISTICS = ("euclidean", "euclidean_step", "geodesic", "dijkstra", "rtr")
 TERRAINS = ("auto", "2d", "height_map")
 
 
@@ -68,13 +68,20 @@ class ActionParams:
 
 @dataclass
 class ReachabilityParams:
-    """The set of feasible steps (the reachability map): polygon x yaw range, feet apart."""
+    """The set of feasible steps (the reachability map): polygon x yaw range, feet apart.
+
+    The defaults are steps the walking controller executes: ``nao_walking.footsteps.StepLimits``
+    allows dx in [-0.06, 0.10] m, a width (sole origins) in [0.088, 0.20] m, an outward turn up
+    to 0.7 rad, an inward turn up to 0.15 rad (``max_turn_in``) and a gap of at least 8 mm
+    between the soles (``foot_clearance`` 0.008); the polygon below lies inside the first two,
+    the yaw range inside the turns, and the clearance keeps 2 mm more than the walk's.
+    """
 
     polygon_x: tuple[float, ...] = STEP_POLYGON_X  # m, convex, counter-clockwise
     polygon_y: tuple[float, ...] = STEP_POLYGON_Y  # m, left foot relative to the right one
-    theta_min: float = -0.5  # rad (negative: toes of the left foot turn inwards)
-    theta_max: float = 0.5  # rad (NAOqi clips at 0.5)
-    foot_clearance: float = 0.005  # m of gap required between the two soles
+    theta_min: float = -0.15  # rad (negative: toes turn inwards; StepLimits.max_turn_in 0.15)
+    theta_max: float = 0.5  # rad (NAOqi clips at 0.5; StepLimits.max_turn_out 0.7)
+    foot_clearance: float = 0.01  # m of gap between the two soles (StepLimits: 0.008)
 
 
 @dataclass
@@ -89,7 +96,10 @@ class CollisionParams:
     """Which map is checked, and how."""
 
     terrain: str = "auto"  # auto (height map if one was received) | 2d | height_map
-    margin: float = 0.01  # m kept free around each sole (2D)
+    # m kept free around each sole (2D): room for the body, whose wrists reach 0.08 m beyond
+    # the soles' outer edges (the walk's lateral sway adds to it); on height maps only the
+    # swept hulls grow with it (their far cells get the full swing height as clearance)
+    margin: float = 0.1
     occupied_threshold: int = 50  # OccupancyGrid values >= this are obstacles
     unknown_is_obstacle: bool = True  # unknown cells (-1, NaN) block; outside the map always
     swept_check: bool = True  # also check the area between the stance and the landing foot
@@ -112,7 +122,8 @@ class SearchParams:
     """Defaults of a planning request."""
 
     planner: str = "arastar"  # when the request leaves it empty: astar | weighted_astar | arastar
-    heuristic: str = "dijkstra"  # euclidean | euclidean_step | dijkstra | rtr (anchor: 2D path)
+    # euclidean | euclidean_step | geodesic (admissible) | dijkstra | rtr (anchor: 2D path)
+    heuristic: str = "dijkstra"
     time_limit: float = 2.0  # s, when the request gives <= 0
     initial_epsilon: float = 3.0  # when the request gives <= 0
     # ARA* after each pass: ε <- max(1, min(ε - decrement, 1 + factor (ε - 1))); factor 1 is the
@@ -120,6 +131,9 @@ class SearchParams:
     epsilon_decrement: float = 0.1
     epsilon_factor: float = 0.5
     max_expansions: int = 2000000  # hard cap per request
+    # A* and weighted A* on 2D maps with the euclidean, euclidean_step or geodesic heuristic
+    # run in the compiled core (nao_footstep_planner.compiled_search); False: the Python core
+    compiled: bool = True
     dijkstra_resolution: float = 0.05  # m, grid of the 2D Dijkstra heuristic
     # extra cost factor of the Dijkstra heuristic's path through passages narrower than the
     # robot walking forward (clearance below separation / 2 + outer sole edge + margin)

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from nao_footstep_planner import compiled_search, geodesic
 from nao_footstep_planner.collision import FootstepChecker
 from nao_footstep_planner.expansion import CompiledTable, Expander
 from nao_footstep_planner.geometry import (
@@ -33,6 +34,7 @@ from nao_footstep_planner.search import GOAL, SearchResult, anytime_search, gc_p
 from nao_footstep_planner.terrain import MapSource, Terrain2D, TerrainHeight
 
 Pose = tuple[float, float, float]
+COMPILED_HEURISTICS = ("euclidean", "euclidean_step", "geodesic")
 START_KEYS = {LEFT: -2, RIGHT: -3}  # start state: the given foot is the stance foot
 SIDE_NAMES = {LEFT: "left", RIGHT: "right"}
 
@@ -294,6 +296,9 @@ class FootstepPlanner:
         alive afterwards are moved out of the garbage collector's reach (``gc.freeze``): they
         live as long as the planner, and scanning them made every collection slow."""
         self.lattice.warm_up()
+        compiled_search.warm_up()
+        geodesic.warm_up()
+        geodesic.centre_bound(self.lattice, self.params.collision.margin)
         probe = FootstepChecker(Terrain2D(MapSource(np.zeros((1, 1), np.int8), 1.0),
                                           self.lattice.cell), self.lattice, self.params)
         adaptive = self.params.actions.adaptive
@@ -353,6 +358,12 @@ class FootstepPlanner:
         final = 1.0 if planner != "weighted_astar" else eps0
         setup = time.perf_counter() - started
         remaining = max(0.0, limit - setup)
+        if self._compiled(settings, request):
+            search = compiled_search.compiled_astar(
+                problem, settings["heuristic"], epsilon=eps0 if planner != "astar" else 1.0,
+                time_limit=remaining, max_expansions=self.params.search.max_expansions,
+                field=getattr(problem.h, "field", None))
+            return self.result(problem, search, settings, time.perf_counter() - started, setup)
         search = anytime_search(problem, list(START_KEYS.values()), initial_epsilon=eps0,
                                 final_epsilon=final,
                                 epsilon_decrement=self.params.search.epsilon_decrement,
@@ -361,6 +372,13 @@ class FootstepPlanner:
                                 max_expansions=self.params.search.max_expansions,
                                 record_expanded=request.record_expanded)
         return self.result(problem, search, settings, time.perf_counter() - started, setup)
+
+    def _compiled(self, settings: dict, request: PlanRequest) -> bool:
+        """Whether a request runs in the compiled core (A* / weighted A*, 2D, a heuristic it
+        knows, no recorded expansions)."""
+        return (self.params.search.compiled and settings["terrain"] == "2d"
+                and settings["planner"] in ("astar", "weighted_astar")
+                and settings["heuristic"] in COMPILED_HEURISTICS and not request.record_expanded)
 
     def prepare(self, request: PlanRequest) -> tuple[FootstepProblem, dict]:
         """Check a request and build its search problem (raises RequestError)."""
@@ -385,6 +403,8 @@ class FootstepPlanner:
             eps0 = 1.0
         limit = request.time_limit if request.time_limit > 0 else sp.time_limit
         kind = self.terrain_kind(request.terrain)
+        if heuristic_name == "geodesic" and kind != "2d":
+            raise RequestError("the geodesic heuristic needs a 2D map (terrain 2d)")
         terrain, checker = self.terrains[kind], self.checkers[kind]
         starts = {LEFT: terrain.to_grid(request.start_left),
                   RIGHT: terrain.to_grid(request.start_right)}
@@ -400,7 +420,8 @@ class FootstepPlanner:
         goal_z = {side: self._foot_height(checker, f"goal {SIDE_NAMES[side]} foot", pose, side)
                   for side, pose in goals.items()}
         heuristic = make_heuristic(heuristic_name, (goals[LEFT], goals[RIGHT]), self.lattice,
-                                   terrain, **self._dijkstra_settings())
+                                   terrain, **self._dijkstra_settings(),
+                                   margin=self.params.collision.margin)
         problem = FootstepProblem(self.lattice, self.expanders[kind], heuristic, starts, start_z,
                                   goals, goal_z)
         if not problem.tail_cost:
@@ -428,6 +449,7 @@ class FootstepPlanner:
         with gc_paused():
             if kind == "2d":
                 self.expanders[kind].compile_all()
+                compiled_search.packed_tables(self.expanders[kind])
             settings = self._dijkstra_settings()
             coarse_graph(self.terrains[kind], settings.pop("dijkstra_resolution"), **settings)
         gc.freeze()

@@ -48,11 +48,9 @@ nodes:
     module: nao_footstep_planner.planner_node
     use_sim_time: false
     parameters:
-      # Plans the walking node can execute: its inward-turn limit (0.15 rad) and sole
-      # clearance (8 mm), and 0.1 m kept free around each sole for the body (the arms reach
-      # 0.08 m beyond the soles' outer edges, plus the lateral sway).
+      # The planner's defaults are steps the walking node executes (inward turn 0.15 rad,
+      # 1 cm between the soles) and keep 0.1 m free around each sole for the body.
       - {search: {planner: arastar, heuristic: dijkstra, time_limit: 5.0},
-         reachability: {theta_min: -0.15, foot_clearance: 0.01},
-         collision: {terrain: 2d, margin: 0.1}}
+         collision: {terrain: 2d}}
     ready: {service: /plan_footsteps}
     required: true

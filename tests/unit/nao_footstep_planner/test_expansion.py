@@ -16,7 +16,7 @@ from nao_footstep_planner.collision import FootstepChecker
 from nao_footstep_planner.geometry import LEFT, RIGHT, convex_hull, convex_signed_distances
 from nao_footstep_planner.heuristics import DistanceField
 from nao_footstep_planner.lattice import Lattice
-from nao_footstep_planner.params import PlannerParams
+from nao_footstep_planner.params import CollisionParams, PlannerParams
 from nao_footstep_planner.planner import FootstepPlanner, PlanRequest
 from nao_footstep_planner.search import GOAL, anytime_search
 from nao_footstep_planner.sweeps import hull_covers
@@ -25,9 +25,15 @@ from nao_footstep_planner.terrain import MapSource, Terrain2D
 CELL = 0.01
 
 
+def sole_margin_params() -> PlannerParams:
+    """The defaults with a 1 cm sole margin instead of the 0.1 m body margin: these maps are
+    drawn so that obstacles fall both inside and outside the footprints and sweeps."""
+    return PlannerParams(collision=CollisionParams(margin=0.01))
+
+
 @pytest.fixture(scope="module")
 def lattice():
-    return Lattice(PlannerParams())
+    return Lattice(sole_margin_params())
 
 
 @pytest.fixture(scope="module")
@@ -153,7 +159,7 @@ def test_compiled_expansion_equals_the_plain_adaptive_expansion():
     rng = np.random.default_rng(5)
     grid[rng.random(grid.shape) < 0.002] = 100
     grid[55:85, 15:45] = grid[55:85, 105:135] = 0  # free start and goal
-    planner = FootstepPlanner()
+    planner = FootstepPlanner(sole_margin_params())
     planner.set_occupancy_grid(MapSource(grid, CELL))
     problem, _ = planner.prepare(PlanRequest((0.3, 0.75, 0.0), (0.3, 0.65, 0.0),
                                              (1.2, 0.7, 0.0), heuristic="euclidean"))

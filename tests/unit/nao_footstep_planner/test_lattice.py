@@ -45,7 +45,8 @@ def test_every_table_step_is_feasible_and_every_action_is_represented():
     actions = np.asarray(params.actions.steps).reshape(-1, 3)
     for action, entry in zip(actions, table.nominal, strict=True):
         assert np.hypot(*(table.steps[entry][:2] - action[:2])) <= 0.0151  # within a cell
-        assert abs(table.steps[entry][2] - action[2]) <= lattice.bin_width
+        turn = np.clip(action[2], rp.theta_min, rp.theta_max)  # (0.01, 0.13, -0.5): -0.15
+        assert abs(table.steps[entry][2] - turn) <= lattice.bin_width
 
 
 def test_tables_of_the_two_feet_are_mirror_images():

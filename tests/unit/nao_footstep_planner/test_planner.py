@@ -13,6 +13,7 @@ import pytest
 from nao_footstep_planner.params import (
     NAO_ACTIONS,
     ActionParams,
+    CollisionParams,
     LatticeParams,
     PlannerParams,
 )
@@ -91,6 +92,7 @@ def long_step_params(**lattice) -> PlannerParams:
     params.actions = ActionParams(steps=(0.2, 0.1, 0.0, 0.1, 0.1, 0.0, 0.0, 0.1, 0.0,
                                          0.0, 0.14, 0.0, 0.0, 0.1, 0.4, 0.0, 0.1, -0.4))
     params.search = dataclasses.replace(params.search, heuristic="euclidean_step")
+    params.collision = CollisionParams(margin=0.01)  # the 0.6 m corridor: a sole margin only
     return params
 
 
@@ -175,7 +177,8 @@ def test_no_map_and_enclosed_goal():
     grid = np.zeros((70, 70), np.int8)  # 0.7 x 0.7 m
     grid[35:70, 35:70] = 100
     grid[40:65, 40:65] = 0  # a free room inside a closed box
-    params = PlannerParams(lattice=LatticeParams(cell_size=0.02, angle_bins=16))
+    params = PlannerParams(lattice=LatticeParams(cell_size=0.02, angle_bins=16),
+                           collision=CollisionParams(margin=0.01))  # a sole margin in the room
     planner = FootstepPlanner(params)
     planner.set_occupancy_grid(MapSource(grid, 0.01))
     result = planner.plan(PlanRequest((0.15, 0.2, 0.0), (0.15, 0.1, 0.0), (0.52, 0.52, 0.0),

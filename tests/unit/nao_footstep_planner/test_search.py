@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from nao_footstep_planner.local_planner import LocalPlanner, intermediate_goal
-from nao_footstep_planner.params import LatticeParams, PlannerParams
+from nao_footstep_planner.params import CollisionParams, LatticeParams, PlannerParams
 from nao_footstep_planner.planner import START_KEYS, FootstepPlanner, PlanRequest
 from nao_footstep_planner.search import GOAL
 from nao_footstep_planner.terrain import MapSource
@@ -22,10 +22,12 @@ REQUEST = PlanRequest((0.15, 0.45, 0.0), (0.15, 0.35, 0.0), (0.68, 0.45, 0.3),
 
 @pytest.fixture(scope="module")
 def small_world():
-    """0.9 x 0.8 m at 1 cm with a block in the way, on a coarse lattice (2 cm, 16 bins)."""
+    """0.9 x 0.8 m at 1 cm with a block in the way, on a coarse lattice (2 cm, 16 bins), with
+    a 1 cm sole margin (the default 0.1 m body margin leaves no room on so small a map)."""
     grid = np.zeros((80, 90), np.int8)
     grid[30:60, 40:50] = 100
-    params = PlannerParams(lattice=LatticeParams(cell_size=0.02, angle_bins=16))
+    params = PlannerParams(lattice=LatticeParams(cell_size=0.02, angle_bins=16),
+                           collision=CollisionParams(margin=0.01))
     planner = FootstepPlanner(params)
     planner.set_occupancy_grid(MapSource(grid, 0.01))
     problem, _ = planner.prepare(REQUEST)
@@ -34,7 +36,13 @@ def small_world():
 
 def dijkstra_cost(problem) -> float:
     """Brute force: uniform-cost search over the same successor function, no heuristic."""
+    return brute_force(problem)[0]
+
+
+def brute_force(problem) -> tuple[float, list[int]]:
+    """(optimal cost, an optimal key path ending in GOAL) by uniform-cost search."""
     dist = {k: 0.0 for k in START_KEYS.values()}
+    parent: dict[int, int] = {}
     heap = [(0.0, k) for k in START_KEYS.values()]
     done = set()
     while heap:
@@ -42,13 +50,17 @@ def dijkstra_cost(problem) -> float:
         if s in done:
             continue
         if s == GOAL:
-            return d
+            path = [GOAL]
+            while path[-1] in parent:
+                path.append(parent[path[-1]])
+            return d, path[::-1]
         done.add(s)
         for s2, c in problem.successors(s):
             if d + c < dist.get(s2, math.inf):
                 dist[s2] = d + c
+                parent[s2] = s
                 heapq.heappush(heap, (d + c, s2))
-    return math.inf
+    return math.inf, []
 
 
 def test_astar_is_optimal(small_world, plan_checker):
@@ -121,3 +133,43 @@ def _as_result(local_plan, feet):
 
     return PlanResult(True, steps=local_plan.steps, start_left=FootPose(0, *feet[0]),
                       start_right=FootPose(1, *feet[1]))
+
+
+@pytest.mark.parametrize("heuristic", ["euclidean_step", "geodesic"])
+def test_compiled_and_python_astar_return_the_brute_force_optimum(small_world, heuristic):
+    """The numba core (default for A* on 2D maps) and the Python core agree with the
+    brute-force Dijkstra, with the consistent euclidean_step and the geodesic heuristic."""
+    planner, _, optimal = small_world
+    request = PlanRequest(**{**REQUEST.__dict__, "planner": "astar", "heuristic": heuristic})
+    costs = {}
+    try:
+        for compiled in (True, False):
+            planner.params.search.compiled = compiled
+            result = planner.plan(request)
+            assert result.success and result.epsilon == 1.0, result.message
+            costs[compiled] = (result.cost, result.expansions)
+    finally:
+        planner.params.search.compiled = True
+    assert costs[True][0] == pytest.approx(optimal, abs=1e-9)
+    assert costs[False][0] == pytest.approx(optimal, abs=1e-9)
+
+
+def test_geodesic_heuristic_is_admissible_along_an_optimal_plan(small_world):
+    """h <= the remaining cost on every state of an optimal plan, and at least euclidean_step
+    (on this short request the grid bound's offsets leave euclidean_step the larger one)."""
+    planner, _, optimal = small_world
+    request = PlanRequest(**{**REQUEST.__dict__, "planner": "astar", "heuristic": "geodesic"})
+    problem, _ = planner.prepare(request)
+    result = planner.plan(request)
+    search_path = brute_force(problem)[1]
+    assert search_path[-1] == GOAL
+    g = 0.0
+    for a, b in zip(search_path, search_path[1:], strict=False):
+        remaining = optimal - g
+        assert problem.heuristic(a) <= remaining + 1e-9
+        g += dict(problem.successors(a))[b]
+    assert g == pytest.approx(optimal, abs=1e-9) and result.cost == pytest.approx(optimal)
+    euclid, _ = planner.prepare(PlanRequest(**{**REQUEST.__dict__,
+                                               "heuristic": "euclidean_step"}))
+    start = min(problem.heuristic(k) for k in START_KEYS.values())
+    assert start >= min(euclid.heuristic(k) for k in START_KEYS.values())
