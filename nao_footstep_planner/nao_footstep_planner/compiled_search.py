@@ -1,23 +1,29 @@
-"""A compiled (numba) A* / weighted A* on the 2D lattice: the same graph as
+"""A compiled (numba) A*, weighted A* and ARA* on the 2D lattice: the same graph as
 :class:`~nao_footstep_planner.planner.FootstepProblem` with
-:class:`~nao_footstep_planner.expansion.Expander`, at about a microsecond per expansion.
+:class:`~nao_footstep_planner.expansion.Expander`, at 3.5-5 µs per expansion (the Python core:
+25-50 µs).
 
 The Python core (:mod:`~nao_footstep_planner.search`) stays the reference and runs everything
-else (ARA*, the dijkstra and rtr heuristics, height maps, recorded expansions). Here:
+else (the rtr heuristic, height maps, recorded expansions, the aborting local planner). Here:
 
 - **Tables** (:class:`PackedTables`): every compiled step table of a map width flattened into
   arrays (candidates' key / cell offsets, costs, yaw bins, landing and sweep covers; the
   actions' candidate groups), built once per width and cached with the tables.
 - **Search state** in flat arrays indexed by the state key ``2 * (cell * bins + b) + side``:
   g (0 = not reached; every lattice state's g is positive), parent + 4, flags (landing
-  free / blocked, closed) and the goal-step cost (0 unknown, -1 none). ``np.zeros`` maps the
-  pages lazily, so only the explored part of the 30 M keys costs memory.
-- **OPEN**: a binary heap of (f, g, key), ties towards larger g (= smaller h, as the Python
-  core), lazy deletion. A closed state whose g improves is re-opened (A* stays optimal with
-  an admissible heuristic that is not exactly consistent, see
-  :mod:`~nao_footstep_planner.geodesic`).
-- **Heuristics** euclidean, euclidean_step and geodesic, evaluated in the kernel with the
-  same formulas as their Python versions.
+  free / blocked, in INCONS), the goal-step cost (0 unknown, -1 none) and the pass in which
+  the state was closed. The arrays are lazily mapped anonymous memory (:func:`lazy_zeros`),
+  so only the explored part of the 30 M keys costs memory.
+- **OPEN**: a binary heap of (f, g, key), f = g + ε h, ties towards larger g (= smaller h, as
+  the Python core), lazy deletion.
+- **Passes** (ARA*'s ImprovePath, :class:`CompiledSearch`): with ε > 1 a closed state whose g
+  improves goes into INCONS; between passes OPEN ∪ INCONS is re-keyed with the next ε
+  (:func:`rebuild_open`), and the pass number advances, which opens every closed state. With
+  ε = 1 such a state is re-opened instead, so A* stays optimal with an admissible heuristic
+  that is not exactly consistent (:mod:`~nao_footstep_planner.geodesic`).
+- **Heuristics** euclidean, euclidean_step, geodesic and dijkstra, evaluated in the kernel
+  with the same formulas as their Python versions (the dijkstra one on the same coarse
+  distance field).
 - The continuous **goal step** of a state is computed in Python (the exact
   ``FootstepProblem._goal_cost``) when such a state is first about to be expanded: the kernel
   returns, and resumes (also every ``CHUNK`` expansions, so the caller can read the clock).
@@ -29,17 +35,20 @@ else (ARA*, the dijkstra and rtr heuristics, height maps, recorded expansions). 
 from __future__ import annotations
 
 import math
+import mmap
 import time
 
 import numpy as np
 from numba import njit
 
 from nao_footstep_planner.expansion import Expander
-from nao_footstep_planner.search import GOAL, SearchResult, Solution
+from nao_footstep_planner.search import GOAL, SearchResult, anytime_passes
 
 CHUNK = 20000  # expansions between two returns to Python (clock and expansion limit)
 NEED_GOAL, YIELD, FOUND, EXHAUSTED = 1, 2, 3, 4
-CLOSED = 4  # flag bit; bits 0-1: landing 1 free, 2 blocked
+INCONS = 4  # flag bit: the key is in the INCONS list; bits 0-1: landing 1 free, 2 blocked
+MEMBER = 8  # flag bit, only inside :func:`rebuild_open`
+DIJKSTRA = 1.0  # hp[15]: the dijkstra heuristic (0: euclidean, euclidean_step, geodesic)
 
 
 class PackedTables:
@@ -145,6 +154,8 @@ def heuristic_value(key, hp, cos_b, sin_b, field, field_cols) -> float:
     w = int(width)
     x = (c % w - pad + 0.5) * cell
     y = (c // w - pad + 0.5) * cell
+    if hp[15] == DIJKSTRA:
+        return _dijkstra_value(x, y, b, side, hp, cos_b, sin_b, field, field_cols)
     h = k * max(0.0, math.hypot(x - cx, y - cy) - half) + tail
     if rate > 0.0:
         wy = -delta if side == 0 else delta
@@ -160,6 +171,40 @@ def heuristic_value(key, hp, cos_b, sin_b, field, field_cols) -> float:
             return np.inf
         h = max(h, rate * max(0.0, (v - offset) / factor))
     return h
+
+
+@njit(cache=True)
+def _dijkstra_value(x, y, b, side, hp, cos_b, sin_b, field, field_cols) -> float:
+    """The ``dijkstra`` heuristic (:func:`~nao_footstep_planner.heuristics.make_heuristic`):
+    ``max(w max(D - s/2, ‖p - g_F‖), t |θ_g - θ|) + tail`` with ``D`` interpolated bilinearly
+    in the coarse distance field (``field``, row-major, ``field_cols`` wide) as
+    :meth:`~nao_footstep_planner.heuristics.DistanceField.distance` does."""
+    half, tail = hp[6], hp[7]
+    walk, turn, goal_yaw, factor, tpad, tcell = hp[16], hp[17], hp[18], hp[23], hp[24], hp[25]
+    own_x, own_y = (hp[19], hp[20]) if side == 0 else (hp[21], hp[22])
+    u = (x / tcell + tpad) / factor - 0.5
+    v = (y / tcell + tpad) / factor - 0.5
+    c0, r0 = int(math.floor(u)), int(math.floor(v))
+    rows = len(field) // field_cols
+    cols = field_cols
+    if not (0 <= r0 < rows - 1 and 0 <= c0 < cols - 1):
+        r, c = int(round(v)), int(round(u))
+        d = field[r * cols + c] if 0 <= r < rows and 0 <= c < cols else np.inf
+    else:
+        a, bb = u - c0, v - r0
+        i = r0 * cols + c0
+        q00, q01, q10, q11 = field[i], field[i + 1], field[i + cols], field[i + cols + 1]
+        if q00 == np.inf or q01 == np.inf or q10 == np.inf or q11 == np.inf:
+            j = 2 * int(round(bb)) + int(round(a))
+            d = q00 if j == 0 else (q01 if j == 1 else (q10 if j == 2 else q11))
+        else:
+            d = (1 - bb) * ((1 - a) * q00 + a * q01) + bb * ((1 - a) * q10 + a * q11)
+    if d == np.inf:
+        return np.inf
+    walking = walk * max(d - half, math.hypot(x - own_x, y - own_y)) + tail
+    theta = math.atan2(sin_b[b], cos_b[b])
+    turning = turn * abs((goal_yaw - theta + math.pi) % (2 * math.pi) - math.pi) + tail
+    return max(walking, turning)
 
 
 @njit(cache=True, inline="always")
@@ -202,7 +247,7 @@ def _pop(heap_f, heap_g, heap_k, size):
 @njit(cache=True)
 def push_seed(key, g_seed, parent_code, eps, state, hp, cos_b, sin_b, field, field_cols):
     """Put a successor of a start stance into OPEN (``parent_code``: start key + 4)."""
-    g, parent, flags, goal_cost, heap_f, heap_g, heap_k, ints, floats = state
+    g, parent, flags, goal_cost, heap_f, heap_g, heap_k, ints, floats, closed, incons = state
     h = heuristic_value(key, hp, cos_b, sin_b, field, field_cols)
     if h == np.inf:
         return
@@ -216,11 +261,18 @@ def push_seed(key, g_seed, parent_code, eps, state, hp, cos_b, sin_b, field, fie
 @njit(cache=True)
 def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, field,
                   field_cols, goal_hp, max_expansions, scratch_ok, scratch_stamp):
-    """Run A* (ε = floats[1]) until FOUND, EXHAUSTED, YIELD (CHUNK expansions or the
-    expansion limit) or NEED_GOAL (ints[2]: the key whose goal step Python must compute)."""
+    """Run one weighted A* pass (ε = floats[1], pass number ints[4]) until FOUND, EXHAUSTED,
+    YIELD (CHUNK expansions or the expansion limit) or NEED_GOAL (ints[2]: the key whose goal
+    step Python must compute); -1 / -2: the caller grows the heap / the INCONS list.
+
+    A state is closed in this pass iff ``closed[key] == ints[4]``. When a closed state's g
+    improves it is re-opened if ints[6] is 1 (A*: optimal also with a heuristic that is only
+    admissible) and otherwise put into INCONS (ARA*'s ImprovePath)."""
     (cand_start, cand_count, group_start, group_count, member_start, member_count, members,
      key_off, cell_off, costs, land, sweep) = tables
-    g, parent, flags, goal_cost, heap_f, heap_g, heap_k, ints, floats = state
+    g, parent, flags, goal_cost, heap_f, heap_g, heap_k, ints, floats, closed, incons = state
+    current = ints[4]
+    reopen = ints[6] == 1
     bins = int(hp[0])
     w = int(hp[1])
     pad, cell = hp[2], hp[3]
@@ -233,8 +285,10 @@ def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, 
     while ints[0] > 0:
         if ints[0] + 64 > len(heap_f):
             return -1  # the caller grows the heap and resumes
+        if ints[5] + 64 > len(incons):
+            return -2
         f, gs, s = heap_f[0], heap_g[0], heap_k[0]
-        if gs > g[s] or (flags[s] & CLOSED and gs == g[s]):
+        if gs > g[s] or (closed[s] == current and gs == g[s]):
             ints[0] = _pop(heap_f, heap_g, heap_k, ints[0])  # stale
             continue
         if floats[0] <= f:
@@ -257,7 +311,7 @@ def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, 
         if ints[1] >= chunk_end or ints[1] >= max_expansions:
             return YIELD
         ints[0] = _pop(heap_f, heap_g, heap_k, ints[0])
-        flags[s] |= CLOSED
+        closed[s] = current
         ints[1] += 1
         if goal_cost[s] > 0.0 and gs + goal_cost[s] < floats[0]:
             floats[0] = gs + goal_cost[s]
@@ -308,14 +362,68 @@ def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, 
                 continue
             g[key] = ng
             parent[key] = s + 4
-            flags[key] &= ~np.uint8(CLOSED)  # re-open
+            if closed[key] == current:
+                if not reopen:
+                    if not flags[key] & INCONS:
+                        flags[key] |= INCONS
+                        incons[ints[5]] = key
+                        ints[5] += 1
+                    continue
+                closed[key] = 0  # re-open
             ints[0] = _push(heap_f, heap_g, heap_k, ints[0], ng + eps * h, ng, key)
     return FOUND if floats[0] < np.inf else EXHAUSTED
 
 
+@njit(cache=True)
+def rebuild_open(state, eps, write, hp, cos_b, sin_b, field, field_cols, out_f, out_g, out_k):
+    """OPEN ∪ INCONS of the finished pass: returns (min of g + h over them, their number).
+
+    With ``write``: the members go into the heap ``out_*`` with the keys g + ε h of the next
+    pass (ε = ``eps``), INCONS is emptied and the pass number advances (which opens every
+    closed state again)."""
+    g, parent, flags, goal_cost, heap_f, heap_g, heap_k, ints, floats, closed, incons = state
+    current = ints[4]
+    lowest = np.inf
+    n = 0
+    for part in range(2):
+        count = ints[0] if part == 0 else ints[5]
+        for i in range(count):
+            if part == 0:
+                key, gs = heap_k[i], heap_g[i]
+                if gs > g[key] or closed[key] == current:
+                    continue  # stale, or expanded in the pass
+            else:
+                key = incons[i]
+                gs = g[key]
+            if flags[key] & MEMBER:
+                continue
+            flags[key] |= MEMBER
+            h = heuristic_value(key, hp, cos_b, sin_b, field, field_cols)
+            if h == np.inf:
+                continue
+            lowest = min(lowest, gs + h)
+            if write:
+                n = _push(out_f, out_g, out_k, n, gs + eps * h, gs, key)
+            else:
+                n += 1
+    for part in range(2):  # clear the marks
+        count = ints[0] if part == 0 else ints[5]
+        for i in range(count):
+            key = heap_k[i] if part == 0 else incons[i]
+            flags[key] &= ~np.uint8(MEMBER | (INCONS if write else 0))
+    if write:
+        ints[0] = n
+        ints[5] = 0
+        ints[4] = current + 1
+        floats[1] = eps
+    return lowest, n
+
+
 # --- Python side ------------------------------------------------------------------------------
-def heuristic_params(problem, name: str, field=None) -> tuple[np.ndarray, np.ndarray]:
-    """(hp, field values flat) of a heuristic for :func:`heuristic_value`."""
+def heuristic_params(problem, name: str, field=None) -> tuple[np.ndarray, np.ndarray, int]:
+    """(hp, field values flat, field columns) of a heuristic for :func:`heuristic_value`;
+    ``field``: the geodesic heuristic's :class:`~nao_footstep_planner.geodesic.GeodesicField`
+    (the dijkstra heuristic's field is taken from ``problem.h``)."""
     lattice, terrain = problem.lattice, problem.terrain
     goals = problem.goals
     half = 0.5 * math.hypot(goals[0][0] - goals[1][0], goals[0][1] - goals[1][1])
@@ -323,15 +431,36 @@ def heuristic_params(problem, name: str, field=None) -> tuple[np.ndarray, np.nda
     k = 1.0 if name == "euclidean" else 1.0 + lattice.step_cost / lattice.reach.max_reach
     hp = [lattice.bins, problem.cols, terrain.pad, lattice.cell, cx, cy, half,
           2 * half + lattice.step_cost, k]
-    if field is None:
-        hp += [0.0, 0.0, 0.0, 1.0, 0.0, 1.0]
-        values = np.zeros(1)
+    extra = [0.0] * 10
+    values, cols = np.zeros(1), 1
+    if name == "dijkstra":
+        h = problem.h
+        distance = h.distance_field
+        hp += [0.0, 0.0, 0.0, 1.0, 0.0, 1.0, DIJKSTRA]
+        extra = [*h.rates, h.goal_yaw, goals[0][0], goals[0][1], goals[1][0], goals[1][1],
+                 distance.factor, terrain.pad, terrain.cell]
+        values = np.ascontiguousarray(distance.values.ravel(), np.float64)
+        cols = distance.shape[1]
+    elif field is None:
+        hp += [0.0, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0]
     else:
         from nao_footstep_planner.geodesic import STENCIL_FACTOR
         bound = field.bound
-        hp += [bound.rate, bound.wx, bound.delta, field.step, field.offset, STENCIL_FACTOR]
+        hp += [bound.rate, bound.wx, bound.delta, field.step, field.offset, STENCIL_FACTOR, 0.0]
         values = np.ascontiguousarray(field.values.ravel(), np.float64)
-    return np.array(hp, np.float64), values
+        cols = field.values.shape[1]
+    return np.array(hp + extra, np.float64), values, cols
+
+
+def lazy_zeros(n: int, dtype) -> np.ndarray:
+    """A zeroed array in anonymous memory mapped lazily in 4 KB pages.
+
+    ``np.zeros`` of a large array asks the kernel for transparent huge pages
+    (``madvise(MADV_HUGEPAGE)``); with the kernel's default ``defrag = madvise`` each first
+    touch then compacts and zeroes 2 MB synchronously: a first request touching a few hundred
+    pages of these arrays took 0.39 s instead of 25 ms (measured on the wall-gap map)."""
+    itemsize = np.dtype(dtype).itemsize
+    return np.frombuffer(mmap.mmap(-1, max(1, n) * itemsize), dtype, count=n)
 
 
 def angle_tables(lattice) -> tuple[np.ndarray, np.ndarray]:
@@ -339,107 +468,182 @@ def angle_tables(lattice) -> tuple[np.ndarray, np.ndarray]:
     return (np.array([math.cos(a) for a in angles]), np.array([math.sin(a) for a in angles]))
 
 
+class CompiledSearch:
+    """The search state of one request in the compiled core, and its passes.
+
+    :meth:`improve_path` runs one pass at the current ε; :meth:`next_pass` moves
+    OPEN ∪ INCONS into the next pass's heap. :func:`compiled_astar` is one pass,
+    :func:`compiled_arastar` the anytime loop of :func:`~nao_footstep_planner.search.
+    anytime_search` on these kernels."""
+
+    def __init__(self, problem, heuristic_name: str, epsilon: float, deadline: float,
+                 max_expansions: int, field=None) -> None:
+        from nao_footstep_planner.planner import START_KEYS
+
+        self.problem = problem
+        self.deadline, self.max_expansions = deadline, max_expansions
+        reopen = epsilon <= 1.0
+        expander = problem.expander
+        self.packed = packed_tables(expander)
+        size = 2 * problem.terrain.shape[0] * problem.terrain.shape[1] * problem.bins
+        capacity = 1 << 20
+        self.state = [lazy_zeros(size, np.float64), lazy_zeros(size, np.int64),
+                      lazy_zeros(size, np.uint8), lazy_zeros(size, np.float64),
+                      np.empty(capacity), np.empty(capacity), np.empty(capacity, np.int64),
+                      np.array([0, 0, -1, -1, 1, 0, int(reopen)], np.int64),
+                      np.array([np.inf, epsilon]), lazy_zeros(size, np.uint16),
+                      np.empty(1 << 16, np.int64)]
+        self.hp, self.values, self.cols = heuristic_params(problem, heuristic_name, field)
+        self.cos_b, self.sin_b = angle_tables(problem.lattice)
+        goals, tails = problem.goals, problem.tail_cost
+        self.goal_hp = np.array([goals[0][0], goals[0][1], goals[1][0], goals[1][1],
+                                 tails.get(0, -1.0), tails.get(1, -1.0), problem.max_reach])
+        self.ints, self.floats = self.state[7], self.state[8]
+        self.goal_from_start = None
+        for start in START_KEYS.values():
+            for k, cost, _ in problem.expand(start):
+                if k == GOAL:
+                    if cost < self.floats[0]:
+                        self.floats[0], self.goal_from_start = cost, start
+                    continue
+                push_seed(k, cost, start + 4, epsilon, tuple(self.state), self.hp, self.cos_b,
+                          self.sin_b, self.values, self.cols)
+        self.distance = np.frombuffer(expander.distance, np.float32)
+        self.prefix = np.frombuffer(expander.prefix, np.int32)
+        self.scratch_ok = np.zeros(self.packed.n_candidates, np.bool_)
+        self.scratch_stamp = np.full(self.packed.n_candidates, -1, np.int64)
+
+    @property
+    def expansions(self) -> int:
+        return int(self.ints[1])
+
+    @property
+    def g_goal(self) -> float:
+        return float(self.floats[0])
+
+    def improve_path(self) -> str:
+        """One pass until the goal would be expanded next (""), OPEN is empty ("exhausted"),
+        or the time / expansion limit ("time_limit" / "expansion_limit")."""
+        problem, state = self.problem, self.state
+        deadline, max_expansions = self.deadline, self.max_expansions
+        while True:
+            code = search_kernel(self.packed.tables, self.packed.covers, self.distance,
+                                 self.prefix, problem.expander.swept, tuple(state), self.hp,
+                                 self.cos_b, self.sin_b, self.values, self.cols, self.goal_hp,
+                                 max_expansions, self.scratch_ok, self.scratch_stamp)
+            if code == NEED_GOAL:
+                s = int(self.ints[2])
+                ix, iy, b, side = problem.unpack(s)
+                x, y = problem.terrain.centre(ix, iy)
+                cost = problem._goal_cost((x, y, problem.lattice.angle(b)), side, 0.0)
+                state[3][s] = -1.0 if cost is None else cost
+                # near the goal these returns can come more often than CHUNK expansions
+                if time.perf_counter() > deadline:
+                    return "time_limit"
+            elif code in (-1, -2):  # grow the heap (4, 5, 6) or INCONS (10)
+                for i in ((4, 5, 6) if code == -1 else (10,)):
+                    grown = np.empty(2 * len(state[i]), state[i].dtype)
+                    grown[:len(state[i])] = state[i]
+                    state[i] = grown
+            elif code == YIELD:
+                if self.ints[1] >= max_expansions:
+                    return "expansion_limit"
+                if time.perf_counter() > deadline:
+                    return "time_limit"
+            elif code == FOUND:
+                return ""
+            else:
+                return "" if self.g_goal < math.inf else "exhausted"
+
+    def lowest_pending(self) -> float:
+        """min over OPEN ∪ INCONS of g + h (the denominator of ARA*'s bound)."""
+        dummy = np.empty(1)
+        return rebuild_open(tuple(self.state), 1.0, False, self.hp, self.cos_b, self.sin_b,
+                            self.values, self.cols, dummy, dummy, np.empty(1, np.int64))[0]
+
+    def next_pass(self, epsilon: float) -> None:
+        """Start the next pass at ``epsilon`` from OPEN ∪ INCONS (re-opening closed states
+        instead of INCONS at ε = 1)."""
+        state = self.state
+        n = int(self.ints[0] + self.ints[5]) + 64
+        out = (np.empty(n), np.empty(n), np.empty(n, np.int64))
+        rebuild_open(tuple(state), epsilon, True, self.hp, self.cos_b, self.sin_b, self.values,
+                     self.cols, *out)
+        state[4], state[5], state[6] = out
+        self.ints[6] = int(epsilon <= 1.0)
+
+    def path(self) -> list[int]:
+        """Keys from a start key to GOAL of the best solution found so far."""
+        last = int(self.ints[3])
+        if last < 0:
+            return [self.goal_from_start, GOAL]
+        path = [last, GOAL]
+        parent = self.state[1]
+        while True:
+            code = int(parent[path[0]]) - 4
+            path.insert(0, code)
+            if code < 0:
+                return path
+
+
 def compiled_astar(problem, heuristic_name: str, epsilon: float = 1.0,
                    time_limit: float = math.inf, max_expansions: int = 10**9,
                    field=None) -> SearchResult:
-    """A* (ε = 1) or weighted A* on a 2D :class:`FootstepProblem` with the compiled kernel;
-    ``field``: the :class:`~nao_footstep_planner.geodesic.GeodesicField` of the geodesic
-    heuristic (None for euclidean / euclidean_step)."""
-    from nao_footstep_planner.planner import START_KEYS
+    """A* (ε = 1) or weighted A* (one pass at ε > 1, without re-expansions, its solution's
+    bound as in :func:`compiled_arastar`) on a 2D :class:`FootstepProblem`; ``field``: the
+    :class:`~nao_footstep_planner.geodesic.GeodesicField` of the geodesic heuristic (None for
+    the others)."""
+    return compiled_arastar(problem, heuristic_name, epsilon, epsilon, time_limit=time_limit,
+                            max_expansions=max_expansions, field=field)
 
+
+def compiled_arastar(problem, heuristic_name: str, initial_epsilon: float,
+                     final_epsilon: float = 1.0, epsilon_decrement: float = 0.5,
+                     epsilon_factor: float = 1.0, time_limit: float = math.inf,
+                     max_expansions: int = 10**9, field=None) -> SearchResult:
+    """ARA* on the compiled kernels: :func:`~nao_footstep_planner.search.anytime_passes`
+    (the schedule, bounds and stop reasons of the Python core) over a
+    :class:`CompiledSearch`. Passes with ε > 1 collect improved closed states in INCONS; the
+    pass at ε = 1 re-opens them (A*), so that it stays optimal with a heuristic that is
+    admissible but not consistent (geodesic)."""
     started = time.perf_counter()
-    expander = problem.expander
-    packed = packed_tables(expander)
-    size = 2 * problem.terrain.shape[0] * problem.terrain.shape[1] * problem.bins
-    capacity = 1 << 20
-    state = [np.zeros(size), np.zeros(size, np.int64), np.zeros(size, np.uint8),
-             np.zeros(size), np.empty(capacity), np.empty(capacity),
-             np.empty(capacity, np.int64), np.array([0, 0, -1, -1], np.int64),
-             np.array([np.inf, epsilon])]
-    hp, values = heuristic_params(problem, heuristic_name, field)
-    cos_b, sin_b = angle_tables(problem.lattice)
-    cols = field.values.shape[1] if field is not None else 1
-    goals = problem.goals
-    tails = problem.tail_cost
-    goal_hp = np.array([goals[0][0], goals[0][1], goals[1][0], goals[1][1],
-                        tails.get(0, -1.0), tails.get(1, -1.0), problem.max_reach])
-    ints, floats = state[7], state[8]
-    goal_from_start = None
-    for start in START_KEYS.values():
-        for k, cost, _ in problem.expand(start):
-            if k == GOAL:
-                if cost < floats[0]:
-                    floats[0], goal_from_start = cost, start
-                continue
-            push_seed(k, cost, start + 4, epsilon, tuple(state), hp, cos_b, sin_b, values, cols)
-    distance = np.frombuffer(expander.distance, np.float32)
-    prefix = np.frombuffer(expander.prefix, np.int32)
-    scratch_ok = np.zeros(packed.n_candidates, np.bool_)
-    scratch_stamp = np.full(packed.n_candidates, -1, np.int64)
-    deadline = started + time_limit
-    result = SearchResult()
-    while True:
-        code = search_kernel(packed.tables, packed.covers, distance, prefix, expander.swept,
-                             tuple(state), hp, cos_b, sin_b, values, cols, goal_hp,
-                             max_expansions, scratch_ok, scratch_stamp)
-        if code == NEED_GOAL:
-            s = int(ints[2])
-            ix, iy, b, side = problem.unpack(s)
-            x, y = problem.terrain.centre(ix, iy)
-            cost = problem._goal_cost((x, y, problem.lattice.angle(b)), side, 0.0)
-            state[3][s] = -1.0 if cost is None else cost
-            continue
-        if code == -1:  # grow the heap
-            for i in (4, 5, 6):
-                grown = np.empty(2 * len(state[i]), state[i].dtype)
-                grown[:len(state[i])] = state[i]
-                state[i] = grown
-            continue
-        if code == YIELD:
-            if ints[1] >= max_expansions:
-                result.stop_reason = "expansion_limit"
-                break
-            if time.perf_counter() > deadline:
-                result.stop_reason = "time_limit"
-                break
-            continue
-        result.stop_reason = ("optimal" if epsilon <= 1.0 else "epsilon_reached") \
-            if code == FOUND else "exhausted"
-        break
-    result.expansions = int(ints[1])
-    result.elapsed = time.perf_counter() - started
-    g_goal = float(floats[0])
-    if code == FOUND and g_goal < math.inf:
-        last = int(ints[3])
-        if last < 0:
-            path = [goal_from_start, GOAL]
-        else:
-            path = [last, GOAL]
-            parent = state[1]
-            while True:
-                code_p = int(parent[path[0]]) - 4
-                path.insert(0, code_p)
-                if code_p < 0:
-                    break
-        result.solutions.append(Solution(path, g_goal, max(1.0, epsilon), result.elapsed,
-                                         result.expansions))
-    return result
+    eps = max(1.0, initial_epsilon)
+    final_epsilon = max(1.0, min(final_epsilon, eps))
+    search = CompiledSearch(problem, heuristic_name, eps, started + time_limit, max_expansions,
+                            field)
+    return anytime_passes(search, eps, final_epsilon, epsilon_decrement, epsilon_factor,
+                          started + time_limit, started)
+
+
+_warm = False
 
 
 def warm_up() -> None:
-    """Compile (or load from the cache) the kernels on a tiny problem."""
-    hp = np.array([4, 8, 2, 0.01, 0, 0, 0.05, 0.11, 1.0, 0, 0, 0, 1, 0, 1], np.float64)
+    """Compile (or load from the cache) the kernels on a tiny problem, once per process."""
+    global _warm
+    if _warm:
+        return
+    hp = np.zeros(26)
+    hp[:15] = [4, 8, 2, 0.01, 0, 0, 0.05, 0.11, 1.0, 0, 0, 0, 1, 0, 1]
     cs = np.ones(4)
     heuristic_value(10, hp, cs, cs, np.zeros(1), 1)
+    hp[15], hp[23], hp[25] = DIJKSTRA, 1.0, 0.01
+    heuristic_value(10, hp, cs, cs, np.zeros(4), 2)
+    hp[15] = 0.0
     i64 = np.int64
     z = np.zeros(1, i64)
     zf = np.zeros(1)
     tables = (z, z, z, z, z, z, z, z, z, zf, z, z)
     covers = (z, zf, z, z, z, zf, zf, z, z, z, z)
     state = (np.zeros(8), np.zeros(8, i64), np.zeros(8, np.uint8), np.zeros(8), np.empty(8),
-             np.empty(8), np.empty(8, i64), np.array([0, 0, -1, -1], i64),
-             np.array([np.inf, 1.0]))
+             np.empty(8), np.empty(8, i64), np.array([0, 0, -1, -1, 1, 0, 1], i64),
+             np.array([np.inf, 1.0]), np.zeros(8, np.uint16), np.empty(8, i64))
     push_seed(2, 0.1, 2, 1.0, state, hp, cs, cs, np.zeros(1), 1)
     search_kernel(tables, covers, np.zeros(1, np.float32), np.zeros(1, np.int32), True, state,
                   hp, cs, cs, np.zeros(1), 1, np.zeros(7), 0, np.zeros(1, np.bool_),
                   np.zeros(1, i64))
+    rebuild_open(state, 1.0, False, hp, cs, cs, np.zeros(1), 1, np.empty(1), np.empty(1),
+                 np.empty(1, i64))
+    rebuild_open(state, 1.0, True, hp, cs, cs, np.zeros(1), 1, np.empty(8), np.empty(8),
+                 np.empty(8, i64))
+    _warm = True

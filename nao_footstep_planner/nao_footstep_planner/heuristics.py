@@ -117,6 +117,9 @@ def make_heuristic(name: str, goal: tuple[Pose, Pose], lattice: Lattice,
         def path_cost(x: float, y: float, theta: float, side: int) -> float:
             return max(walking(x, y, side), turning(theta))
         path_cost.parts = (walking, turning)
+        # what the compiled core needs to evaluate the same function
+        path_cost.distance_field, path_cost.rates, path_cost.goal_yaw = field, (walk, turn), \
+            goal_yaw
         return path_cost
     if name == "rtr":
         walk, turn = rtr_rates(lattice)

@@ -34,7 +34,7 @@ from nao_footstep_planner.search import GOAL, SearchResult, anytime_search, gc_p
 from nao_footstep_planner.terrain import MapSource, Terrain2D, TerrainHeight
 
 Pose = tuple[float, float, float]
-COMPILED_HEURISTICS = ("euclidean", "euclidean_step", "geodesic")
+COMPILED_HEURISTICS = ("euclidean", "euclidean_step", "geodesic", "dijkstra")
 START_KEYS = {LEFT: -2, RIGHT: -3}  # start state: the given foot is the stance foot
 SIDE_NAMES = {LEFT: "left", RIGHT: "right"}
 
@@ -349,6 +349,11 @@ class FootstepPlanner:
             return self._plan(request)
 
     def _plan(self, request: PlanRequest) -> PlanResult:
+        if self.params.search.compiled and "2d" in self.expanders:
+            # outside the time limit: compile or load the kernels (once per process, 2-15 s)
+            # and pack the map width's step tables (once per width; warm_up does both early)
+            compiled_search.warm_up()
+            compiled_search.packed_tables(self.expanders["2d"])
         started = time.perf_counter()
         try:
             problem, settings = self.prepare(request)
@@ -359,10 +364,17 @@ class FootstepPlanner:
         setup = time.perf_counter() - started
         remaining = max(0.0, limit - setup)
         if self._compiled(settings, request):
-            search = compiled_search.compiled_astar(
-                problem, settings["heuristic"], epsilon=eps0 if planner != "astar" else 1.0,
-                time_limit=remaining, max_expansions=self.params.search.max_expansions,
-                field=getattr(problem.h, "field", None))
+            field = getattr(problem.h, "field", None)
+            if planner == "arastar":
+                search = compiled_search.compiled_arastar(
+                    problem, settings["heuristic"], eps0, final,
+                    epsilon_decrement=self.params.search.epsilon_decrement,
+                    epsilon_factor=self.params.search.epsilon_factor, time_limit=remaining,
+                    max_expansions=self.params.search.max_expansions, field=field)
+            else:
+                search = compiled_search.compiled_astar(
+                    problem, settings["heuristic"], epsilon=eps0, time_limit=remaining,
+                    max_expansions=self.params.search.max_expansions, field=field)
             return self.result(problem, search, settings, time.perf_counter() - started, setup)
         search = anytime_search(problem, list(START_KEYS.values()), initial_epsilon=eps0,
                                 final_epsilon=final,
@@ -374,10 +386,9 @@ class FootstepPlanner:
         return self.result(problem, search, settings, time.perf_counter() - started, setup)
 
     def _compiled(self, settings: dict, request: PlanRequest) -> bool:
-        """Whether a request runs in the compiled core (A* / weighted A*, 2D, a heuristic it
-        knows, no recorded expansions)."""
+        """Whether a request runs in the compiled core (2D, a heuristic it knows, no recorded
+        expansions)."""
         return (self.params.search.compiled and settings["terrain"] == "2d"
-                and settings["planner"] in ("astar", "weighted_astar")
                 and settings["heuristic"] in COMPILED_HEURISTICS and not request.record_expanded)
 
     def prepare(self, request: PlanRequest) -> tuple[FootstepProblem, dict]:

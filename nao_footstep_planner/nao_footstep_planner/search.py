@@ -106,60 +106,144 @@ def gc_paused() -> Iterator[None]:
             gc.enable()
 
 
+class PassCore(Protocol):
+    """The state of one search, run in passes by :func:`anytime_passes` (this module's dict
+    core, or :class:`~nao_footstep_planner.compiled_search.CompiledSearch`)."""
+
+    expansions: int
+    g_goal: float  # cost of the best solution so far (inf: none)
+
+    def improve_path(self) -> str:
+        """One pass: "" when GOAL would be expanded next (or OPEN emptied after a solution),
+        else "exhausted", "time_limit" or "expansion_limit"."""
+        ...
+
+    def lowest_pending(self) -> float:
+        """min over OPEN ∪ INCONS of g + h."""
+        ...
+
+    def next_pass(self, epsilon: float) -> None:
+        """Re-key OPEN ∪ INCONS with ``epsilon``, empty INCONS and CLOSED."""
+        ...
+
+    def path(self) -> list[int]:
+        """Keys of the best solution, from a start key to GOAL."""
+        ...
+
+
+def anytime_passes(core: PassCore, epsilon: float, final_epsilon: float,
+                   epsilon_decrement: float, epsilon_factor: float, deadline: float,
+                   started: float) -> SearchResult:
+    """ARA*'s outer loop (see :func:`anytime_search`): passes with decreasing ε, each improved
+    solution reported with its bound ``min(ε, cost / min over OPEN ∪ INCONS of (g + h))``."""
+    result = SearchResult()
+    last_cost = last_bound = math.inf
+    while True:
+        reason = core.improve_path()
+        g_goal = core.g_goal
+        if g_goal < math.inf:
+            # a finished pass proves its bound; an interrupted one keeps the last proven bound
+            # (a cheaper path is still within it), or the OPEN-based estimate if none
+            if not reason or last_bound == math.inf:
+                lowest = core.lowest_pending()
+                b = 1.0 if lowest == math.inf or lowest <= 0 else min(epsilon,
+                                                                      max(1.0, g_goal / lowest))
+            else:
+                b = last_bound
+            if g_goal < last_cost or b < last_bound:
+                last_cost, last_bound = g_goal, min(b, last_bound)
+                result.solutions.append(Solution(core.path(), g_goal, last_bound,
+                                                 time.perf_counter() - started,
+                                                 core.expansions))
+        if reason:
+            result.stop_reason = reason
+            break
+        if epsilon <= final_epsilon:
+            result.stop_reason = "optimal" if epsilon <= 1.0 else "epsilon_reached"
+            break
+        if time.perf_counter() > deadline:
+            result.stop_reason = "time_limit"
+            break
+        epsilon = max(final_epsilon, min(epsilon - epsilon_decrement,
+                                         1.0 + epsilon_factor * (epsilon - 1.0)))
+        core.next_pass(epsilon)
+    result.expansions = core.expansions
+    result.elapsed = time.perf_counter() - started
+    return result
+
+
 def _anytime_search(problem: SearchProblem, starts: Iterable[int], initial_epsilon: float,
                     final_epsilon: float, epsilon_decrement: float, epsilon_factor: float,
                     time_limit: float,
                     max_expansions: int, keep_best: bool, record_expanded: bool
                     ) -> SearchResult:
     started = time.perf_counter()
-    deadline = started + time_limit
-    expand, heuristic = problem.expand, problem.heuristic
-    inf = math.inf
-    g: dict[int, float] = {}
-    parent: dict[int, int] = {}
-    h_cache: dict[int, float] = {}
-    result = SearchResult(expanded=[] if record_expanded else None)
-    expanded_log = result.expanded
     eps = max(1.0, initial_epsilon)
     final_epsilon = max(1.0, min(final_epsilon, eps))
-    open_f: dict[int, float] = {}
-    heap: list[tuple[float, float, int]] = []
-    for key in starts:
-        hv = heuristic(key)
-        h_cache[key] = hv
-        if hv == inf:
-            continue
-        g[key], open_f[key] = 0.0, eps * hv
-        heap.append((eps * hv, hv, key))
-    heapq.heapify(heap)
-    closed: set[int] = set()
-    incons: set[int] = set()
-    best_key, best_h = None, inf
-    expansions = 0
-    g_goal = inf
-    last_cost = inf
+    core = _DictCore(problem, starts, eps, started + time_limit, max_expansions, keep_best,
+                     record_expanded)
+    result = anytime_passes(core, eps, final_epsilon, epsilon_decrement, epsilon_factor,
+                            started + time_limit, started)
+    result.expanded = core.expanded
+    if keep_best and core.best_key is not None:
+        result.best_path = _path(core.parent, core.best_key)
+    return result
 
-    def improve_path() -> str:
-        nonlocal expansions, g_goal, best_key, best_h
-        pop, push, g_get = heapq.heappop, heapq.heappush, g.get
+
+class _DictCore:
+    """The Python core: g, parents and h in dicts, OPEN a heapq with lazy deletion."""
+
+    def __init__(self, problem: SearchProblem, starts: Iterable[int], epsilon: float,
+                 deadline: float, max_expansions: int, keep_best: bool,
+                 record_expanded: bool) -> None:
+        self.expand, self.heuristic = problem.expand, problem.heuristic
+        self.deadline, self.max_expansions, self.keep_best = deadline, max_expansions, keep_best
+        self.g: dict[int, float] = {}
+        self.parent: dict[int, int] = {}
+        self.h_cache: dict[int, float] = {}
+        self.expanded: list[int] | None = [] if record_expanded else None
+        self.eps = epsilon
+        self.open_f: dict[int, float] = {}
+        self.heap: list[tuple[float, float, int]] = []
+        for key in starts:
+            hv = self.heuristic(key)
+            self.h_cache[key] = hv
+            if hv == math.inf:
+                continue
+            self.g[key], self.open_f[key] = 0.0, epsilon * hv
+            self.heap.append((epsilon * hv, hv, key))
+        heapq.heapify(self.heap)
+        self.closed: set[int] = set()
+        self.incons: set[int] = set()
+        self.best_key, self.best_h = None, math.inf
+        self.expansions = 0
+        self.g_goal = math.inf
+
+    def improve_path(self) -> str:
+        pop, push = heapq.heappop, heapq.heappush
+        g, parent, h_cache, open_f, heap = self.g, self.parent, self.h_cache, self.open_f, \
+            self.heap
+        closed, incons, expand, eps, g_get = self.closed, self.incons, self.expand, self.eps, \
+            self.g.get
+        expanded_log, inf = self.expanded, math.inf
         while heap:
             f, hv, s = heap[0]
             if open_f.get(s) != f:
                 pop(heap)
                 continue
-            if g_goal <= f:
+            if self.g_goal <= f:
                 return ""
             pop(heap)
             del open_f[s]
             closed.add(s)
-            expansions += 1
+            self.expansions += 1
             if expanded_log is not None:
                 expanded_log.append(s)
-            if keep_best and hv < best_h:
-                best_key, best_h = s, hv
-            if expansions % TIME_CHECK_EVERY == 0 and time.perf_counter() > deadline:
+            if self.keep_best and hv < self.best_h:
+                self.best_key, self.best_h = s, hv
+            if self.expansions % TIME_CHECK_EVERY == 0 and time.perf_counter() > self.deadline:
                 return "time_limit"
-            if expansions >= max_expansions:
+            if self.expansions >= self.max_expansions:
                 return "expansion_limit"
             gs = g[s]
             for s2, cost, h2 in expand(s):
@@ -167,7 +251,7 @@ def _anytime_search(problem: SearchProblem, starts: Iterable[int], initial_epsil
                 if ng < g_get(s2, inf):
                     if s2 == GOAL:
                         g[GOAL], parent[GOAL] = ng, s
-                        g_goal = ng
+                        self.g_goal = ng
                         continue
                     g[s2] = ng
                     parent[s2] = s
@@ -178,47 +262,27 @@ def _anytime_search(problem: SearchProblem, starts: Iterable[int], initial_epsil
                         f2 = ng + eps * h2
                         open_f[s2] = f2
                         push(heap, (f2, h2, s2))
-        return "" if g_goal < inf else "exhausted"
+        return "" if self.g_goal < inf else "exhausted"
 
-    def bound() -> float:
-        pending = [g[s] + h_cache[s] for s in open_f] + [g[s] + h_cache[s] for s in incons]
-        lowest = min(pending, default=inf)
-        return 1.0 if lowest == inf or lowest <= 0 else min(eps, max(1.0, g_goal / lowest))
+    def lowest_pending(self) -> float:
+        g, h = self.g, self.h_cache
+        return min([g[s] + h[s] for s in self.open_f] + [g[s] + h[s] for s in self.incons],
+                   default=math.inf)
 
-    last_bound = inf
-    while True:
-        reason = improve_path()
-        if g_goal < inf:
-            # a finished pass proves its bound; an interrupted one keeps the last proven bound
-            # (a cheaper path is still within it), or the OPEN-based estimate if none
-            b = bound() if not reason or last_bound == inf else last_bound
-            if g_goal < last_cost or b < last_bound:
-                last_cost, last_bound = g_goal, min(b, last_bound)
-                result.solutions.append(Solution(_path(parent, GOAL), g_goal, last_bound,
-                                                 time.perf_counter() - started, expansions))
-        if reason:
-            result.stop_reason = reason
-            break
-        if eps <= final_epsilon:
-            result.stop_reason = "optimal" if eps <= 1.0 else "epsilon_reached"
-            break
-        if time.perf_counter() > deadline:
-            result.stop_reason = "time_limit"
-            break
-        eps = max(final_epsilon, min(eps - epsilon_decrement, 1.0 + epsilon_factor * (eps - 1.0)))
-        members = set(open_f) | incons
-        incons.clear()
-        closed.clear()
-        open_f.clear()
-        heap[:] = [(g[s] + eps * h_cache[s], h_cache[s], s) for s in members]
-        heapq.heapify(heap)
-        for f, _, s in heap:
-            open_f[s] = f
-    result.expansions = expansions
-    result.elapsed = time.perf_counter() - started
-    if keep_best and best_key is not None:
-        result.best_path = _path(parent, best_key)
-    return result
+    def next_pass(self, epsilon: float) -> None:
+        self.eps = epsilon
+        members = set(self.open_f) | self.incons
+        self.incons.clear()
+        self.closed.clear()
+        self.open_f.clear()
+        g, h = self.g, self.h_cache
+        self.heap[:] = [(g[s] + epsilon * h[s], h[s], s) for s in members]
+        heapq.heapify(self.heap)
+        for f, _, s in self.heap:
+            self.open_f[s] = f
+
+    def path(self) -> list[int]:
+        return _path(self.parent, GOAL)
 
 
 def _path(parent: dict[int, int], key: int) -> list[int]:

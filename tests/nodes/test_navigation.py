@@ -51,8 +51,10 @@ def test_plan_in_the_office_and_walk_it_without_touching_anything(ros_node, tmp_
             future = planner.call_async(request)
             assert ros_node.spin_until(future.done, 60.0), "no answer from /plan_footsteps"
             response = future.result()
-            if response.success or "use_current_feet" not in response.message:
+            if response.success or not ("use_current_feet" in response.message
+                                        or "no map received yet" in response.message):
                 break
+            ros_node.spin_until(lambda: False, 0.25)  # the map or the feet are on their way
         assert response.success, response.message
         plan = response.plan
         assert plan.header.frame_id == "map" and len(plan.steps) > 15

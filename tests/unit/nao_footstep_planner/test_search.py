@@ -72,17 +72,53 @@ def test_astar_is_optimal(small_world, plan_checker):
     assert result.epsilon == 1.0
 
 
-def test_arastar_bounds_hold_and_reach_the_optimum(small_world):
+@pytest.mark.parametrize("compiled", [True, False])
+@pytest.mark.parametrize("heuristic", ["euclidean_step", "geodesic"])
+def test_arastar_bounds_hold_and_reach_the_optimum(small_world, compiled, heuristic):
+    """In both cores (compiled: the default on 2D maps; Python: the reference)."""
     planner, _, optimal = small_world
-    result = planner.plan(PlanRequest(**{**REQUEST.__dict__, "planner": "arastar",
-                                         "initial_epsilon": 4.0}))
+    planner.params.search.compiled = compiled
+    try:
+        result = planner.plan(PlanRequest(**{**REQUEST.__dict__, "planner": "arastar",
+                                             "heuristic": heuristic, "initial_epsilon": 4.0}))
+    finally:
+        planner.params.search.compiled = True
     assert result.success, result.message
-    assert len(result.solutions) >= 1
+    assert len(result.solutions) >= 2
     for _, cost, epsilon in result.solutions:
         assert cost <= epsilon * optimal + 1e-9
     costs = [c for _, c, _ in result.solutions]
     assert costs == sorted(costs, reverse=True)
     assert result.epsilon == 1.0 and result.cost == pytest.approx(optimal, abs=1e-9)
+
+
+def test_compiled_and_python_arastar_agree_with_the_dijkstra_heuristic(small_world):
+    """The inadmissible default heuristic: both cores end at ε = 1 on the same cost (here the
+    optimum), and the compiled heuristic equals the Python one on every state it evaluates."""
+    from nao_footstep_planner import compiled_search
+
+    planner, _, optimal = small_world
+    request = PlanRequest(**{**REQUEST.__dict__, "planner": "arastar", "heuristic": "dijkstra"})
+    results = {}
+    try:
+        for compiled in (True, False):
+            planner.params.search.compiled = compiled
+            results[compiled] = planner.plan(request)
+    finally:
+        planner.params.search.compiled = True
+    for result in results.values():
+        assert result.success and result.epsilon == 1.0, result.message
+    assert results[True].cost == pytest.approx(results[False].cost, abs=1e-9)
+    assert results[True].cost == pytest.approx(optimal, abs=1e-9)
+    problem, _ = planner.prepare(request)
+    hp, values, cols = compiled_search.heuristic_params(problem, "dijkstra")
+    cos_b, sin_b = compiled_search.angle_tables(problem.lattice)
+    rng = np.random.default_rng(3)
+    keys = rng.integers(0, 2 * problem.terrain.shape[0] * problem.cols * problem.bins, 3000)
+    for key in keys:
+        expected = problem.heuristic(int(key))
+        got = compiled_search.heuristic_value(int(key), hp, cos_b, sin_b, values, cols)
+        assert got == pytest.approx(expected, rel=1e-9, abs=1e-9) or got == expected == math.inf
 
 
 def test_weighted_astar_is_faster_and_within_its_bound(small_world):
