@@ -11,7 +11,8 @@ the shipped ``office`` map (2 cm). For each map, planner (A*, weighted A* with �
 ε = 3) and heuristic (euclidean, euclidean_step, dijkstra), ``--repeats`` requests (default 3),
 each on a freshly set map (empty landing cache; the lattice and its tables compiled for the map
 width are warm, as in a running node), through :meth:`FootstepPlanner.plan`. Per run: time to
-the first solution and its cost, time to ε = 1, the cost reached within 1 s, the final cost
+the first solution and its cost, time to ε = 1, time to a solution of the lattice optimum's
+cost (``time_to_optimum_s``, proved or not), the cost reached within 1 s, the final cost
 and ε, expansions, CPU time; per combination the medians. The machine load (/proc/loadavg) is
 recorded per map.
 
@@ -111,8 +112,9 @@ def load_average() -> str:
 
 
 def run(planner: FootstepPlanner, source: MapSource, request: PlanRequest, name: str,
-        eps: float, heuristic: str, limit: float) -> dict:
-    """One request on a freshly set map."""
+        eps: float, heuristic: str, limit: float, optimum: float | None = None) -> dict:
+    """One request on a freshly set map; ``optimum``: the exhaustive lattice optimum, for the
+    time at which a solution of that cost was first returned (proved or not)."""
     planner.set_occupancy_grid(source)
     req = dataclasses.replace(request, planner=name, initial_epsilon=eps, heuristic=heuristic,
                               time_limit=limit)
@@ -126,6 +128,8 @@ def run(planner: FootstepPlanner, source: MapSource, request: PlanRequest, name:
             "first_cost": first[1] if first else None,
             "first_epsilon": first[2] if first else None,
             "time_to_epsilon_1_s": next((t for t, _, e in sols if e <= 1.0), None),
+            "time_to_optimum_s": next((t for t, c, _ in sols if c <= optimum + 1e-9), None)
+            if optimum else None,
             "cost_within_1s": within[-1][1] if within else None,
             "final_cost": result.cost if result.success else None,
             "final_epsilon": result.epsilon if result.success else None,
@@ -142,7 +146,8 @@ def median(values: list) -> float | None:
 
 def summarize(runs: list[dict], optimum: float | None) -> dict:
     row = {key: median([r[key] for r in runs]) for key in
-           ("first_solution_s", "first_cost", "time_to_epsilon_1_s", "cost_within_1s",
+           ("first_solution_s", "first_cost", "time_to_epsilon_1_s", "time_to_optimum_s",
+            "cost_within_1s",
             "final_cost", "final_epsilon", "expansions", "elapsed_s", "cpu_s")}
     row["solved"] = sum(r["success"] for r in runs)
     row["runs"] = len(runs)
@@ -289,7 +294,7 @@ def main() -> int:
         rows = []
         for heuristic in HEURISTICS:
             for name, eps in PLANNERS:
-                runs = [run(planner, source, request, name, eps, heuristic, limit)
+                runs = [run(planner, source, request, name, eps, heuristic, limit, optimum)
                         for _ in range(repeats)]
                 row = {"planner": name, "heuristic": heuristic, "initial_epsilon": eps,
                        **summarize(runs, optimum), "each": runs}
@@ -297,7 +302,8 @@ def main() -> int:
                 print(f"{map_name:13s} {name:15s} {heuristic:15s} first "
                       f"{_ms(row['first_solution_s'])} cost {_num(row['first_cost'])} "
                       f"| 1 s: {_num(row['cost_within_1s'])} | eps1 "
-                      f"{_ms(row['time_to_epsilon_1_s'])} | final {_num(row['final_cost'])} "
+                      f"{_ms(row['time_to_epsilon_1_s'])} | optimum "
+                      f"{_ms(row['time_to_optimum_s'])} | final {_num(row['final_cost'])} "
                       f"eps {_num(row['final_epsilon'])} exp {row['expansions']}", flush=True)
         planner.set_occupancy_grid(source)
         results["maps"][map_name] = {
