@@ -75,6 +75,9 @@ def _spin(node: Node, executor: SingleThreadedExecutor, sigint: SignalHandlerGua
                 subscriptions, timers, services, clients = entities
                 for entity in (*subscriptions, *timers, *services, *clients, sigint):
                     handles.enter_context(entity.handle)
+                # the context too, as rclpy's executor does: without it 3 of 46 SIGINTs of
+                # the state publisher ended in a segfault in destroy_node (0 of 40 with it)
+                handles.enter_context(context.handle)
                 wait_set = _rclpy.WaitSet(len(subscriptions), 1, len(timers), len(clients),
                                           len(services), 0, context.handle)
             wait_set.clear_entities()

@@ -3,6 +3,7 @@ publish a REP-120 TF tree whose poses equal the kinematics FK, plus the URDF."""
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -86,7 +87,8 @@ class Probe:
 def publisher(tmp_path: Path) -> Iterator[subprocess.Popen[str]]:
     process = subprocess.Popen(
         [sys.executable, "-m", "nao_description.state_publisher_node"], cwd=tmp_path,
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env={**os.environ, "PYTHONFAULTHANDLER": "1"})
     yield process
     if process.poll() is None:
         process.kill()
@@ -169,5 +171,5 @@ def test_partial_and_bad_joint_states(publisher: subprocess.Popen[str], probe: P
 
     publisher.send_signal(signal.SIGINT)
     _, stderr = publisher.communicate(timeout=TIMEOUT)
-    assert publisher.returncode == 0
+    assert publisher.returncode == 0, stderr[-3000:]
     assert "Traceback" not in stderr

@@ -19,6 +19,7 @@ from nao_bringup.bag.reader import read_messages, summarize
 from nao_bringup.mission_file import load_mission
 from nao_bringup.orchestrator.mission import mission_plans
 from nao_bringup.system_file import load_system_file
+from nao_walking.params import WalkParams
 
 NAO = str(Path(sys.executable).parent / "nao")
 STORE = get_typestore(Stores.ROS2_JAZZY)
@@ -117,7 +118,9 @@ def test_bag_holds_the_ticks_of_every_sensor(run_dir):
     info = summarize(run_dir / "bag")
     counts = {t.name: t.message_count for t in info.topics}
     ticks = max(counts["/walking/state"], counts["/clock"])
-    assert ticks >= 100 * (2.0 + 2.0 + 0.35 * len(PLAN.footsteps))
+    gait = WalkParams().gait  # the mission's plan leaves the step times to the walking node
+    step_time = gait.step_duration + gait.transfer_duration
+    assert ticks >= 100 * (2.0 + 2.0 + step_time * len(PLAN.footsteps))
     for topic in ("/clock", "/joint_states", "/imu/data", "/foot_pressure",
                   "/ground_truth/odom", "/joint_commands", "/walking/state", "/odom"):
         assert counts.get(topic, 0) >= 0.95 * ticks, (topic, counts.get(topic), ticks)
