@@ -19,11 +19,11 @@ import math
 
 import rclpy
 from geometry_msgs.msg import TransformStamped
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from nao_common.lean_spin_node import spin_waking
+from nao_common.shutdown import until_shutdown
 from nao_common.tf_tree import quaternion_from_rpy
 from tf2_msgs.msg import TFMessage
 
@@ -61,10 +61,9 @@ def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
     node = None
     try:
-        node = StaticTransformPublisher()
-        spin_waking(node)  # an idle node must still end on SIGTERM
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        with until_shutdown():
+            node = StaticTransformPublisher()
+            spin_waking(node)  # an idle node must still end on SIGTERM
     except ValueError as error:
         print(f"static_transform_publisher: error: {error}")
         raise SystemExit(2) from None

@@ -18,13 +18,13 @@ The tree is rooted at ``base_link``; ``odom -> base_link`` comes from the estima
 from __future__ import annotations
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from nao_common.lean_spin_node import spin_lean
+from nao_common.shutdown import until_shutdown
 from nao_description.conversions import is_zero_stamp, joint_state_positions, tf_message
 from nao_description.state_publisher import StatePublisherCore
 from nao_description.urdf import nao_urdf
@@ -74,9 +74,8 @@ def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
     node = StatePublisher()
     try:
-        spin_lean(node)  # /joint_states at 100 Hz: the light loop halves the CPU per message
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        with until_shutdown():
+            spin_lean(node)  # /joint_states at 100 Hz: the light loop halves the CPU per message
     finally:
         node.destroy_node()
         rclpy.try_shutdown()

@@ -19,13 +19,13 @@ import sys
 
 import rclpy
 from nav_msgs.msg import OccupancyGrid
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
 from nao_common.dataclass_params import from_flat, to_flat
 from nao_common.lean_spin_node import spin_waking
+from nao_common.shutdown import until_shutdown
 from nao_common.tf_tree import TransformTree, matrix, planar_pose
 from nao_footstep_planner.conversions import map_source, markers_msg, plan_msg, pose_2d
 from nao_footstep_planner.params import PlannerParams
@@ -151,10 +151,9 @@ def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args if args is not None else sys.argv)
     node = None
     try:
-        node = PlannerNode()
-        spin_waking(node)  # an idle node must still end on SIGTERM
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        with until_shutdown():
+            node = PlannerNode()
+            spin_waking(node)  # an idle node must still end on SIGTERM
     finally:
         if node is not None:
             node.destroy_node()

@@ -18,10 +18,10 @@ import sys
 
 import rclpy
 from nav_msgs.msg import OccupancyGrid
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+from nao_common.shutdown import until_shutdown
 from nao_mapping.map_io import MapFileError, load_height_map, load_occupancy_map, resolve_path
 from nao_mapping.map_msgs import height_map_to_msg, occupancy_to_msg
 from nao_msgs.msg import HeightMap
@@ -72,13 +72,12 @@ def main(args: list[str] | None = None) -> None:
     node = None
     code = 0
     try:
-        node = MapServerNode()
-        rclpy.spin(node)
+        with until_shutdown():
+            node = MapServerNode()
+            rclpy.spin(node)
     except MapFileError as error:
         print(f"map_server: error: {error}", file=sys.stderr)
         code = 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
     finally:
         if node is not None:
             node.destroy_node()

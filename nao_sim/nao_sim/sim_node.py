@@ -40,7 +40,6 @@ import numpy as np
 import rclpy
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -48,6 +47,7 @@ from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, PointCloud2
 
 from nao_common.dataclass_params import from_flat, to_flat
 from nao_common.lean_spin_node import spin_lean
+from nao_common.shutdown import until_shutdown
 from nao_description.joints import JOINT_NAMES
 from nao_msgs.msg import FootPressure, JointCommand, SimStatus
 from nao_msgs.srv import ResetSimulation
@@ -327,10 +327,9 @@ def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args if args is not None else sys.argv)
     node = None
     try:
-        node = SimNode()
-        spin_lean(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        with until_shutdown():
+            node = SimNode()
+            spin_lean(node)
     finally:
         if node is not None:
             node.destroy_node()

@@ -13,13 +13,13 @@ import sys
 
 import numpy as np
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
 from nao_common.dataclass_params import from_flat, to_flat
 from nao_common.lean_spin_node import spin_lean
+from nao_common.shutdown import until_shutdown
 from nao_description.joints import ACTUATED_JOINT_NAMES
 from nao_msgs.msg import JointCommand
 from nao_sim.conversions import ns_from_stamp
@@ -72,10 +72,9 @@ def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args if args is not None else sys.argv)
     node = None
     try:
-        node = StandController()
-        spin_lean(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        with until_shutdown():
+            node = StandController()
+            spin_lean(node)
     finally:
         if node is not None:
             node.destroy_node()

@@ -28,13 +28,14 @@ from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from sensor_msgs.msg import Imu, JointState
 
 from nao_common.dataclass_params import from_flat, to_flat
+from nao_common.shutdown import until_shutdown
 from nao_common.tf_tree import TransformTree, apply_planar, matrix
 from nao_msgs.action import ExecuteFootsteps
 from nao_msgs.msg import FootPressure, JointCommand, WalkingState
@@ -301,11 +302,10 @@ def main(args: list[str] | None = None) -> None:
     node = None
     executor = SingleThreadedExecutor()
     try:
-        node = WalkingNode()
-        executor.add_node(node)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        with until_shutdown():
+            node = WalkingNode()
+            executor.add_node(node)
+            executor.spin()
     finally:
         executor.shutdown()
         if node is not None:

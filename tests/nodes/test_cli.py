@@ -302,7 +302,10 @@ def action_server() -> Iterator[HelperProcess]:
 
 
 def test_action_list_type_and_info(action_server):
-    listing, typed, info = ok_all(("action", "list", "-t"), ("action", "type", "/cli_fibonacci"),
+    # the listing waits a fixed spin time; beside two other starting CLIs on a loaded 2-core
+    # machine the default 3.2 s once listed nothing (a fresh clone's CI run)
+    listing, typed, info = ok_all(("action", "list", "-t", "--spin-time", "6"),
+                                  ("action", "type", "/cli_fibonacci"),
                                   ("action", "info", "/cli_fibonacci", "-t"))
     assert "/cli_fibonacci [test_msgs/action/Fibonacci]" in listing.splitlines()
     assert typed.strip() == "test_msgs/action/Fibonacci"

@@ -21,7 +21,6 @@ from pathlib import Path
 import rclpy
 from builtin_interfaces.msg import Time
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -33,6 +32,7 @@ from nao_bringup.bag.qos import describe_qos, playback_qos
 from nao_bringup.bag.reader import open_bag
 from nao_bringup.bag.recorder_node import to_rclpy_qos
 from nao_bringup.interfaces import get_message_class
+from nao_common.shutdown import until_shutdown
 
 CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 _MAX_SLEEP = 0.05  # s: how late a shutdown is noticed
@@ -156,17 +156,16 @@ def run_player(options: PlayOptions) -> int:
         rclpy.init(args=[sys.argv[0] if sys.argv else "nao"])
         node = None
         try:
-            node = PlayerNode(connections, classes, options)
-            if options.wait_for_subscribers > 0:
-                node.wait_for_subscribers(options.wait_for_subscribers)
-            if node.sleep(options.delay) and connections:
-                # (a loop over a bag with nothing to play would spin: play it once)
-                while _play_once(node, reader, connections) and options.loop:
-                    pass
-                if rclpy.ok(context=node.context):
-                    node.wait_for_acks(ACK_TIMEOUT)
-        except (KeyboardInterrupt, ExternalShutdownException):
-            pass
+            with until_shutdown():
+                node = PlayerNode(connections, classes, options)
+                if options.wait_for_subscribers > 0:
+                    node.wait_for_subscribers(options.wait_for_subscribers)
+                if node.sleep(options.delay) and connections:
+                    # (a loop over a bag with nothing to play would spin: play it once)
+                    while _play_once(node, reader, connections) and options.loop:
+                        pass
+                    if rclpy.ok(context=node.context):
+                        node.wait_for_acks(ACK_TIMEOUT)
         finally:
             if node is not None:
                 node.destroy_node()

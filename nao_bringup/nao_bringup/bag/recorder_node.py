@@ -21,7 +21,7 @@ from pathlib import Path
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import (
@@ -38,6 +38,7 @@ from nao_bringup.bag.selection import TopicSelection
 from nao_bringup.bag.typedefs import TypeDefinitionError, TypeDefinitions, hash_string
 from nao_bringup.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_INTERVAL, BagWriter, TopicSpec
 from nao_bringup.interfaces import InterfaceError, get_message_class
+from nao_common.shutdown import until_shutdown
 
 
 def to_rclpy_qos(qos: Qos) -> QoSProfile:
@@ -147,15 +148,14 @@ def run_recorder(options: RecordOptions) -> int:
     rclpy.init(args=[sys.argv[0] if sys.argv else "nao"])
     node = None
     try:
-        node = RecorderNode(writer, options, types)
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        deadline = None if options.max_duration is None else \
-            time.monotonic() + options.max_duration
-        while rclpy.ok() and (deadline is None or time.monotonic() < deadline):
-            executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        with until_shutdown():
+            node = RecorderNode(writer, options, types)
+            executor = SingleThreadedExecutor()
+            executor.add_node(node)
+            deadline = None if options.max_duration is None else \
+                time.monotonic() + options.max_duration
+            while rclpy.ok() and (deadline is None or time.monotonic() < deadline):
+                executor.spin_once(timeout_sec=0.1)
     finally:
         info = writer.close()
         if node is not None:

@@ -267,19 +267,21 @@ def run_with_node(verb: str, body: Callable[[CliSession], int | None]) -> int:
     :class:`CliError` raised by ``body`` propagates to ``main``.
     """
     import rclpy
-    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+    from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
+
+    from nao_common.shutdown import until_shutdown
 
     rclpy.init(args=[])
     node = executor = None
     try:
-        node = Node(unique_node_name(verb), start_parameter_services=False,
-                    enable_rosout=False)
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        return int(body(CliSession(node, executor)) or 0)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        return 0
+        with until_shutdown():
+            node = Node(unique_node_name(verb), start_parameter_services=False,
+                        enable_rosout=False)
+            executor = SingleThreadedExecutor()
+            executor.add_node(node)
+            return int(body(CliSession(node, executor)) or 0)
+        return 0  # ended by SIGINT / SIGTERM
     finally:
         # The executor first: left to the garbage collector after rclpy shut down, its
         # __del__ printed "Exception ignored ... InvalidHandle" tracebacks.

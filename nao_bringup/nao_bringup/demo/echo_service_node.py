@@ -8,9 +8,10 @@ Parameters:
 from __future__ import annotations
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_srvs.srv import Trigger
+
+from nao_common.shutdown import until_shutdown
 
 
 class EchoService(Node):
@@ -33,9 +34,8 @@ def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
     node = EchoService()
     try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        with until_shutdown():
+            rclpy.spin(node)
     finally:
         node.destroy_node()
         rclpy.try_shutdown()

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import String
+
+from nao_common.shutdown import until_shutdown
 
 
 class Listener(Node):
@@ -21,9 +22,8 @@ def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
     node = Listener()
     try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        with until_shutdown():
+            rclpy.spin(node)
     finally:
         node.destroy_node()
         rclpy.try_shutdown()

@@ -8,9 +8,10 @@ Parameters:
 from __future__ import annotations
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import String
+
+from nao_common.shutdown import until_shutdown
 
 
 class Talker(Node):
@@ -35,9 +36,8 @@ def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
     node = Talker()
     try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        with until_shutdown():
+            rclpy.spin(node)
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
