@@ -22,8 +22,7 @@ from geometry_msgs.msg import TransformStamped
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from nao_common.lean_spin_node import spin_waking
-from nao_common.shutdown import until_shutdown
+from nao_common.lean_spin_node import spin_waking, until_shutdown
 from nao_common.tf_tree import quaternion_from_rpy
 from tf2_msgs.msg import TFMessage
 

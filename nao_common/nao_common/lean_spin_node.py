@@ -19,13 +19,16 @@ are not consulted.
 
 Shutdown as with ``rclpy.spin``: when the context ends (rclpy's SIGINT/SIGTERM handlers end
 it; a guard condition wakes the wait), ``ExternalShutdownException`` is raised.
+:func:`until_shutdown` ends a ``main()`` quietly on every form of that end.
 """
 
 from __future__ import annotations
 
 import time
-from contextlib import ExitStack
+from collections.abc import Iterator
+from contextlib import ExitStack, contextmanager
 
+import rclpy
 from rclpy.event_handler import EventHandler
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
@@ -125,7 +128,26 @@ def spin_waking(node: Node, period: float = 0.5) -> None:
     ``rclpy.spin`` through SIGTERM: rclpy's handler shuts the context down but does not wake
     the wait set. Waking every ``period`` ends it within that.
     """
-    import rclpy
-
     while rclpy.ok(context=node.context):
         rclpy.spin_once(node, timeout_sec=period)
+
+
+@contextmanager
+def until_shutdown() -> Iterator[None]:
+    """``with until_shutdown(): rclpy.spin(node)``: leaves the block quietly on shutdown.
+
+    rclpy's signal handlers shut the default context down; a spinning executor then raises
+    ``ExternalShutdownException`` (or ``KeyboardInterrupt`` reaches Python first). When the signal
+    lands between the executor's ``context.ok()`` check and the creation of its next wait set,
+    rclpy raises ``RCLError: failed to initialize wait set: the given context is not valid``
+    instead (seen once in a fresh clone's test run: the talker demo's log held that traceback).
+    :func:`until_shutdown` treats all three as the end of the node, and re-raises an ``RCLError``
+    while the context is still valid (a real error).
+    """
+    try:
+        yield
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except _rclpy.RCLError:
+        if rclpy.ok():
+            raise

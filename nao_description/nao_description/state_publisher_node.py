@@ -23,8 +23,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from nao_common.lean_spin_node import spin_lean
-from nao_common.shutdown import until_shutdown
+from nao_common.lean_spin_node import spin_lean, until_shutdown
 from nao_description.conversions import is_zero_stamp, joint_state_positions, tf_message
 from nao_description.state_publisher import StatePublisherCore
 from nao_description.urdf import nao_urdf

@@ -24,8 +24,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
 from nao_common.dataclass_params import from_flat, to_flat
-from nao_common.lean_spin_node import spin_waking
-from nao_common.shutdown import until_shutdown
+from nao_common.lean_spin_node import spin_waking, until_shutdown
 from nao_common.tf_tree import TransformTree, matrix, planar_pose
 from nao_footstep_planner.conversions import map_source, markers_msg, plan_msg, pose_2d
 from nao_footstep_planner.params import PlannerParams

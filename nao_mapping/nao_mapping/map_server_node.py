@@ -21,7 +21,7 @@ from nav_msgs.msg import OccupancyGrid
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from nao_common.shutdown import until_shutdown
+from nao_common.lean_spin_node import until_shutdown
 from nao_mapping.map_io import MapFileError, load_height_map, load_occupancy_map, resolve_path
 from nao_mapping.map_msgs import height_map_to_msg, occupancy_to_msg
 from nao_msgs.msg import HeightMap

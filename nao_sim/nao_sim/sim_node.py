@@ -46,8 +46,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, PointCloud2
 
 from nao_common.dataclass_params import from_flat, to_flat
-from nao_common.lean_spin_node import spin_lean
-from nao_common.shutdown import until_shutdown
+from nao_common.lean_spin_node import spin_lean, until_shutdown
 from nao_description.joints import JOINT_NAMES
 from nao_msgs.msg import FootPressure, JointCommand, SimStatus
 from nao_msgs.srv import ResetSimulation

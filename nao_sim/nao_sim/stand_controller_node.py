@@ -18,8 +18,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
 from nao_common.dataclass_params import from_flat, to_flat
-from nao_common.lean_spin_node import spin_lean
-from nao_common.shutdown import until_shutdown
+from nao_common.lean_spin_node import spin_lean, until_shutdown
 from nao_description.joints import ACTUATED_JOINT_NAMES
 from nao_msgs.msg import JointCommand
 from nao_sim.conversions import ns_from_stamp

@@ -35,7 +35,7 @@ from rclpy.task import Future
 from sensor_msgs.msg import Imu, JointState
 
 from nao_common.dataclass_params import from_flat, to_flat
-from nao_common.shutdown import until_shutdown
+from nao_common.lean_spin_node import until_shutdown
 from nao_common.tf_tree import TransformTree, apply_planar, matrix
 from nao_msgs.action import ExecuteFootsteps
 from nao_msgs.msg import FootPressure, JointCommand, WalkingState

@@ -32,7 +32,7 @@ from nao_bringup.bag.qos import describe_qos, playback_qos
 from nao_bringup.bag.reader import open_bag
 from nao_bringup.bag.recorder_node import to_rclpy_qos
 from nao_bringup.interfaces import get_message_class
-from nao_common.shutdown import until_shutdown
+from nao_common.lean_spin_node import until_shutdown
 
 CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 _MAX_SLEEP = 0.05  # s: how late a shutdown is noticed

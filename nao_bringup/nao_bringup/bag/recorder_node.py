@@ -38,7 +38,7 @@ from nao_bringup.bag.selection import TopicSelection
 from nao_bringup.bag.typedefs import TypeDefinitionError, TypeDefinitions, hash_string
 from nao_bringup.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_INTERVAL, BagWriter, TopicSpec
 from nao_bringup.interfaces import InterfaceError, get_message_class
-from nao_common.shutdown import until_shutdown
+from nao_common.lean_spin_node import until_shutdown
 
 
 def to_rclpy_qos(qos: Qos) -> QoSProfile:

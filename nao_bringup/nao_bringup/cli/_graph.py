@@ -270,7 +270,7 @@ def run_with_node(verb: str, body: Callable[[CliSession], int | None]) -> int:
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
 
-    from nao_common.shutdown import until_shutdown
+    from nao_common.lean_spin_node import until_shutdown
 
     rclpy.init(args=[])
     node = executor = None

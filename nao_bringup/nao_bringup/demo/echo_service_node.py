@@ -11,7 +11,7 @@ import rclpy
 from rclpy.node import Node
 from std_srvs.srv import Trigger
 
-from nao_common.shutdown import until_shutdown
+from nao_common.lean_spin_node import until_shutdown
 
 
 class EchoService(Node):

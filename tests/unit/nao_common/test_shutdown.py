@@ -7,7 +7,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 
-from nao_common.shutdown import until_shutdown
+from nao_common.lean_spin_node import until_shutdown
 
 
 @pytest.fixture()
