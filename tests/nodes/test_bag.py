@@ -275,3 +275,37 @@ def test_missing_or_corrupt_bag_fails_with_one_line(tmp_path, verb):
         assert result.returncode != 0
         lines = result.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("nao bag: error: "), result.stderr
+
+
+def test_sim_time_stamps_stay_with_the_clock_when_the_recorder_is_starved(tmp_path):
+    """With --use-sim-time every message is stamped with the /clock of its own tick, also
+    after the recorder was stopped (SIGSTOP) for 0.4 s while ticks went on: rclpy's time
+    source keeps only the newest /clock, which stamped the queued messages up to 0.4 s late."""
+    from rclpy.serialization import deserialize_message
+    from std_msgs.msg import Header
+
+    recorder = Proc([*NAO, "bag", "record", "-o", "S", "--use-sim-time", "/clock",
+                     "/bag_test/stamped"], tmp_path)
+    publisher = Proc([sys.executable, str(HELPERS / "bag_clock_publisher.py"),
+                      "--ticks", "300"], tmp_path)
+    try:
+        publisher.wait_for_line("TICK 100")
+        recorder.popen.send_signal(signal.SIGSTOP)
+        time.sleep(0.4)
+        recorder.popen.send_signal(signal.SIGCONT)
+        publisher.wait_for_line("DONE")
+        assert publisher.stop() == 0, publisher.output
+        assert recorder.stop(signal.SIGINT) == 0, recorder.output
+    finally:
+        for proc in (recorder, publisher):
+            if proc.popen.poll() is None:
+                proc.popen.send_signal(signal.SIGCONT)
+                proc.popen.kill()
+    lags = []
+    with Reader(tmp_path / "S") as reader:
+        for connection, log_time, data in reader.messages():
+            if connection.topic == "/bag_test/stamped":
+                header = deserialize_message(bytes(data), Header)
+                lags.append(log_time - (header.stamp.sec * 10**9 + header.stamp.nanosec))
+    assert len(lags) == 300
+    assert max(abs(lag) for lag in lags) <= 10_000_000, sorted(lags)[-5:]  # one tick at most

@@ -5,9 +5,14 @@ selected one (:mod:`nao_bringup.bag.selection`) that has a publisher: ``raw=True
 callback gets the CDR bytes, nothing is deserialized), QoS from
 :func:`~nao_bringup.bag.qos.recording_qos` of the publishers' offered profiles (or the
 ``--qos-profile-overrides-path`` entry), which are stored as the topic's
-``offered_qos_profiles``. Messages are stamped with the node's clock at reception (ROS time;
-sim time with ``--use-sim-time``). SIGINT/SIGTERM or ``--max-duration`` stop the node and
-close the bag (last chunk, summary, ``metadata.yaml``).
+``offered_qos_profiles``. Messages are stamped at reception with the node's clock (ROS
+time), or with ``--use-sim-time`` with the latest ``/clock`` message the recorder has taken
+from its own deep ``/clock`` subscription: rclpy's time source keeps only the newest ``/clock``
+(depth 1), so after the recorder was starved of CPU its clock jumped ahead of the messages still
+queued (a fresh clone's mission bag stamped its first messages 0.22 s late). The executor takes
+one message per ready subscription per round, so ``/clock`` and the data advance together.
+SIGINT/SIGTERM or ``--max-duration`` stop the node and close the bag (last chunk, summary,
+``metadata.yaml``).
 """
 
 from __future__ import annotations
@@ -32,8 +37,9 @@ from rclpy.qos import (
     ReliabilityPolicy,
 )
 from rosbags.interfaces import Qos
+from rosgraph_msgs.msg import Clock as ClockMsg
 
-from nao_bringup.bag.qos import qos_from_profile, qos_time_ns, recording_qos
+from nao_bringup.bag.qos import RECORD_DEPTH, qos_from_profile, qos_time_ns, recording_qos
 from nao_bringup.bag.selection import TopicSelection
 from nao_bringup.bag.typedefs import TypeDefinitionError, TypeDefinitions, hash_string
 from nao_bringup.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_INTERVAL, BagWriter, TopicSpec
@@ -89,6 +95,11 @@ class RecorderNode(Node):
         self.create_timer(options.poll_period, self.discover, clock=steady)
         self.create_timer(max(0.05, min(0.25, options.flush_interval / 4)),
                           self.writer.maybe_flush, clock=steady)
+        self._sim_time_ns: int | None = None  # the latest /clock taken (--use-sim-time)
+        if options.use_sim_time:
+            self.create_subscription(ClockMsg, "/clock", self._on_clock,
+                                     QoSProfile(depth=RECORD_DEPTH,
+                                                reliability=ReliabilityPolicy.BEST_EFFORT))
         self.get_logger().info("Listening for topics...")
         self.discover()
         self.get_logger().info("Recording...")
@@ -136,8 +147,15 @@ class RecorderNode(Node):
             message_class, name, partial(self._on_message, name), to_rclpy_qos(qos), raw=True)
         self.get_logger().info(f"Subscribed to topic '{name}'")
 
+    def _on_clock(self, msg: ClockMsg) -> None:
+        self._sim_time_ns = max(self._sim_time_ns or 0,
+                                msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
+
     def _on_message(self, topic: str, data: bytes) -> None:
-        self.writer.write(topic, self.get_clock().now().nanoseconds, data)
+        stamp = self._sim_time_ns
+        if stamp is None:  # wall time, or no /clock yet
+            stamp = self.get_clock().now().nanoseconds
+        self.writer.write(topic, stamp, data)
 
 
 def run_recorder(options: RecordOptions) -> int:
