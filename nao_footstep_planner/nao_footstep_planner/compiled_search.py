@@ -44,7 +44,7 @@ from numba import njit
 from nao_footstep_planner.expansion import Expander
 from nao_footstep_planner.search import GOAL, SearchResult, anytime_passes
 
-CHUNK = 20000  # expansions between two returns to Python (clock and expansion limit)
+CHUNK = 2000  # expansions between two returns to Python (clock and expansion limit): ~10 ms
 NEED_GOAL, YIELD, FOUND, EXHAUSTED = 1, 2, 3, 4
 INCONS = 4  # flag bit: the key is in the INCONS list; bits 0-1: landing 1 free, 2 blocked
 MEMBER = 8  # flag bit, only inside :func:`rebuild_open`

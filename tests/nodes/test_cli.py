@@ -302,11 +302,11 @@ def action_server() -> Iterator[HelperProcess]:
 
 
 def test_action_list_type_and_info(action_server):
-    # the listing waits a fixed spin time; beside two other starting CLIs on a loaded 2-core
-    # machine the default 3.2 s once listed nothing (a fresh clone's CI run)
-    listing, typed, info = ok_all(("action", "list", "-t", "--spin-time", "6"),
+    # discovery waits a fixed spin time; three CLIs starting at once on a loaded 2-core
+    # machine did not always see the server within the default 3.2 s (fresh clones' CI runs)
+    listing, typed, info = ok_all(("action", "list", "-t", "--spin-time", "8"),
                                   ("action", "type", "/cli_fibonacci"),
-                                  ("action", "info", "/cli_fibonacci", "-t"))
+                                  ("action", "info", "/cli_fibonacci", "-t", "--spin-time", "8"))
     assert "/cli_fibonacci [test_msgs/action/Fibonacci]" in listing.splitlines()
     assert typed.strip() == "test_msgs/action/Fibonacci"
     assert "Action servers: 1" in info
