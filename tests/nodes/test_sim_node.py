@@ -129,15 +129,16 @@ def test_fuzzed_commands_do_not_hurt_the_node(ros_node, tmp_path):
     names = list(JOINT_NAMES) + ["Foo", ""]
     with write_system(tmp_path, {"mode": "fast", "depth.rate": 0.0}, stand=False) as system:
         assert ros_node.spin_until(lambda: pub.get_subscription_count() > 0 and statuses, 20.0)
-        for i in range(300):
+        for _ in range(300):
             chosen = list(rng.choice(names, size=rng.integers(0, 6)))
             values = rng.normal(0.0, 4.0, max(0, len(chosen) + rng.integers(-1, 2)))
             values[rng.random(values.shape) < 0.2] = np.nan
             pub.publish(JointCommand(tick=int(rng.integers(0, 10**6)), name=chosen,
                                      position=values.tolist(),
                                      stiffness=rng.normal(0.5, 1.0, len(chosen)).tolist()))
-            if i % 20 == 0:
-                ros_node.spin_until(lambda: False, 0.02)
+            # paced: a burst of 20 overran the sim's queue on a loaded machine (27 of 300
+            # arrived as rejections in a fresh clone's run)
+            ros_node.spin_until(lambda: False, 0.005)
         statuses.clear()
         truths.clear()
         assert ros_node.spin_until(lambda: len(statuses) >= 3 and truths, 20.0)
