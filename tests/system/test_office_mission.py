@@ -85,7 +85,9 @@ def test_the_robot_went_into_the_room_and_ended_at_the_last_goal(run_dir):
 def test_no_status_ever_listed_an_obstacle_contact(run_dir):
     obstacles = {g.name for g in load_world("office").geoms}
     statuses = messages(run_dir, "/sim/status", SimStatus)
-    assert len(statuses) > 200  # 10 Hz of sim time over the whole mission
+    # 10 Hz of sim time over the whole mission (its length depends on the plan found)
+    assert statuses[-1].sim_time > 10.0
+    assert len(statuses) >= 0.95 * 10 * statuses[-1].sim_time
     assert any(s.contacts for s in statuses)  # the feet on the floor are listed
     touched = {pair for s in statuses for pair in s.contacts
                if obstacles & set(pair.split("|"))}
