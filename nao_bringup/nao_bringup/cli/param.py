@@ -8,6 +8,7 @@ and rclcpp node offers unless started without them.
 from __future__ import annotations
 
 import argparse
+import time
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +16,8 @@ import yaml
 
 from nao_bringup.cli import _graph
 from nao_bringup.cli._graph import CliSession, cli_error
+
+RESEND = 2.0  # s without an answer before a parameter request is sent again
 
 # rcl_interfaces/msg/ParameterType values and the field of ParameterValue holding each.
 _VALUE_FIELDS = {
@@ -187,9 +190,18 @@ class _ParameterClient:
             if not client.wait_for_service(timeout_sec=self.timeout):
                 raise cli_error(f"node '{self.node}' not found or offers no parameter "
                                 f"services ('{name}' absent after {self.timeout:g} s)")
-            future = client.call_async(request)
-            if not self.session.spin_until(future.done, self.timeout):
-                raise cli_error(f"'{name}' did not answer within {self.timeout:g} s")
+            # Parameter requests are idempotent: one that got no answer within RESEND s is
+            # sent again (a response can be lost while the server's response writer is still
+            # matching the client's reader; a CLI test's `param list` once waited 60 s for it)
+            deadline = time.monotonic() + self.timeout
+            while True:
+                future = client.call_async(request)
+                remaining = deadline - time.monotonic()
+                if self.session.spin_until(future.done, min(RESEND, max(0.0, remaining))):
+                    break
+                client.remove_pending_request(future)
+                if time.monotonic() >= deadline:
+                    raise cli_error(f"'{name}' did not answer within {self.timeout:g} s")
             if future.exception() is not None:
                 raise cli_error(f"'{name}' failed: {future.exception()}")
             return future.result()
