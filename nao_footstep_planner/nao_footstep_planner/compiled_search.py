@@ -179,11 +179,11 @@ def _dijkstra_value(x, y, b, side, hp, cos_b, sin_b, field, field_cols) -> float
     ``max(w max(D - s/2, ‖p - g_F‖), t |θ_g - θ|) + tail`` with ``D`` interpolated bilinearly
     in the coarse distance field (``field``, row-major, ``field_cols`` wide) as
     :meth:`~nao_footstep_planner.heuristics.DistanceField.distance` does."""
-    half, tail = hp[6], hp[7]
-    walk, turn, goal_yaw, factor, tpad, tcell = hp[16], hp[17], hp[18], hp[23], hp[24], hp[25]
+    pad, cell, half, tail = hp[2], hp[3], hp[6], hp[7]  # the terrain's padding and cell
+    walk, turn, goal_yaw, factor = hp[16], hp[17], hp[18], hp[23]
     own_x, own_y = (hp[19], hp[20]) if side == 0 else (hp[21], hp[22])
-    u = (x / tcell + tpad) / factor - 0.5
-    v = (y / tcell + tpad) / factor - 0.5
+    u = (x / cell + pad) / factor - 0.5
+    v = (y / cell + pad) / factor - 0.5
     c0, r0 = int(math.floor(u)), int(math.floor(v))
     rows = len(field) // field_cols
     cols = field_cols
@@ -431,14 +431,14 @@ def heuristic_params(problem, name: str, field=None) -> tuple[np.ndarray, np.nda
     k = 1.0 if name == "euclidean" else 1.0 + lattice.step_cost / lattice.reach.max_reach
     hp = [lattice.bins, problem.cols, terrain.pad, lattice.cell, cx, cy, half,
           2 * half + lattice.step_cost, k]
-    extra = [0.0] * 10
+    extra = [0.0] * 8
     values, cols = np.zeros(1), 1
     if name == "dijkstra":
         h = problem.h
         distance = h.distance_field
         hp += [0.0, 0.0, 0.0, 1.0, 0.0, 1.0, DIJKSTRA]
         extra = [*h.rates, h.goal_yaw, goals[0][0], goals[0][1], goals[1][0], goals[1][1],
-                 distance.factor, terrain.pad, terrain.cell]
+                 distance.factor]
         values = np.ascontiguousarray(distance.values.ravel(), np.float64)
         cols = distance.shape[1]
     elif field is None:
@@ -471,10 +471,10 @@ def angle_tables(lattice) -> tuple[np.ndarray, np.ndarray]:
 class CompiledSearch:
     """The search state of one request in the compiled core, and its passes.
 
-    :meth:`improve_path` runs one pass at the current ε; :meth:`next_pass` moves
-    OPEN ∪ INCONS into the next pass's heap. :func:`compiled_astar` is one pass,
-    :func:`compiled_arastar` the anytime loop of :func:`~nao_footstep_planner.search.
-    anytime_search` on these kernels."""
+    A :class:`~nao_footstep_planner.search.PassCore`: :meth:`improve_path` runs one pass at
+    the current ε; :meth:`next_pass` moves OPEN ∪ INCONS into the next pass's heap.
+    :func:`compiled_astar` is one pass, :func:`compiled_arastar` all of them, both through
+    :func:`~nao_footstep_planner.search.anytime_passes`."""
 
     def __init__(self, problem, heuristic_name: str, epsilon: float, deadline: float,
                  max_expansions: int, field=None) -> None:
@@ -623,11 +623,11 @@ def warm_up() -> None:
     global _warm
     if _warm:
         return
-    hp = np.zeros(26)
+    hp = np.zeros(24)
     hp[:15] = [4, 8, 2, 0.01, 0, 0, 0.05, 0.11, 1.0, 0, 0, 0, 1, 0, 1]
     cs = np.ones(4)
     heuristic_value(10, hp, cs, cs, np.zeros(1), 1)
-    hp[15], hp[23], hp[25] = DIJKSTRA, 1.0, 0.01
+    hp[15], hp[23] = DIJKSTRA, 1.0
     heuristic_value(10, hp, cs, cs, np.zeros(4), 2)
     hp[15] = 0.0
     i64 = np.int64
