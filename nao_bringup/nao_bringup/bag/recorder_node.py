@@ -148,8 +148,8 @@ class RecorderNode(Node):
         self.get_logger().info(f"Subscribed to topic '{name}'")
 
     def _on_clock(self, msg: ClockMsg) -> None:
-        self._sim_time_ns = max(self._sim_time_ns or 0,
-                                msg.clock.sec * 1_000_000_000 + msg.clock.nanosec)
+        # as rclpy's time source: a /sim/reset moves the stamps back with the clock
+        self._sim_time_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
 
     def _on_message(self, topic: str, data: bytes) -> None:
         stamp = self._sim_time_ns
