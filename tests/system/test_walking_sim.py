@@ -68,6 +68,16 @@ def test_walk_3m_forward_with_odometry_drift_below_5_percent():
     assert drift < 0.05 * distance, f"odometry drift {drift:.3f} m over {distance:.2f} m"
 
 
+def test_leg_odometry_drift_after_5m_is_below_5_percent():
+    """The acceptance's 5 m (benchmarks/bench_walking.py reports the same walk at 0.1 m/s)."""
+    _, plan, record = walk([(VelocityCommand(0.25), steps_for(5.0, 0.25))])
+    assert not record.fell, f"fell at {record.fall_time:.2f} s"
+    drift = np.hypot(*(record.torso_odometry[-1][:2] - record.torso_truth[-1][:2]))
+    distance = np.hypot(*record.torso_truth[-1][:2])
+    assert distance > 4.9
+    assert drift < 0.05 * distance, f"odometry drift {drift:.3f} m over {distance:.2f} m"
+
+
 def test_walk_1m_sideways():
     _, plan, record = walk([(VelocityCommand(0.0, 0.05), steps_for(1.0, 0.05))])
     check(plan, record, 0.02, math.radians(3.0), 0.99)
