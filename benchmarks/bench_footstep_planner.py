@@ -25,6 +25,8 @@ about a minute per map) and writes ``benchmarks/results/footstep_planner_optimum
 main run then reports every cost over that optimum. ``--proof`` times the **proved optimum**:
 A* (ε = 1) in the compiled core with the admissible geodesic heuristic, to the end (its cost
 must equal the exhaustive optimum), ``--repeats`` times per map, into the main results.
+``--sweep`` runs weighted A* with the default dijkstra heuristic at several ε (1: A*) and ARA*
+to their ends (time, expansions, cost over the optimum) into the main results.
 The dijkstra heuristic's admissibility is measured along
 the best plan: max over its states of h(s) / (remaining cost of that plan), and at the start
 against the optimum. The local planner (aborting A*, 15 ms budget) is timed over cycles along a
@@ -59,6 +61,8 @@ COMMAND = ".venv/bin/python benchmarks/bench_footstep_planner.py"
 PLANNERS = (("astar", 1.0), ("weighted_astar", 3.0), ("arastar", 3.0))
 HEURISTICS = ("euclidean", "euclidean_step", "geodesic", "dijkstra")
 WITHIN = 1.0  # s: the "cost within 1 s" column (the goal for the optimal plan)
+SWEEP_EPSILONS = (1.0, 1.02, 1.05, 1.1, 1.2, 1.5, 2.0, 3.0)  # --sweep: weighted A*'s ε
+SWEEP_LIMIT = 120.0  # s per --sweep request: long enough to end on the 4 x 4 maps
 
 
 def room(size: float = 4.0) -> np.ndarray:
@@ -245,6 +249,9 @@ def main() -> int:
                         help="compute the exact lattice optima (slow) instead")
     parser.add_argument("--proof", action="store_true",
                         help="time the proved optimum (compiled A*, geodesic) into the results")
+    parser.add_argument("--sweep", action="store_true",
+                        help="weighted A* over SWEEP_EPSILONS and ARA* to the end (dijkstra "
+                             "heuristic) into the results")
     parser.add_argument("--local-only", action="store_true",
                         help="re-run only the local planner into the existing results")
     args = parser.parse_args()
@@ -275,6 +282,9 @@ def main() -> int:
                   [r["expansions"] for r in runs], entry["equals_optimum"], flush=True)
             RESULTS.write_text(json.dumps(results, indent=1))
         return 0
+    if args.sweep:
+        return sweep_main(planner, all_maps, args.maps or [n for n in names if "4x4" in n],
+                          repeats)
     if args.local_only:
         results = json.loads(RESULTS.read_text())
         results.update(local_results(planner, all_maps, 20 if args.quick else 60, repeats))
@@ -323,6 +333,44 @@ def local_results(planner: FootstepPlanner, all_maps: dict, cycles: int, repeats
     load_before = load_average()
     runs = [bench_local(planner, source, request, cycles) for _ in range(repeats)]
     return {"local_planner": runs, "local_planner_loadavg": [load_before, load_average()]}
+
+
+def sweep_main(planner: FootstepPlanner, all_maps: dict, names: list[str], repeats: int) -> int:
+    """How the default heuristic's search effort grows towards the optimum: weighted A* with
+    the dijkstra heuristic at each ε of SWEEP_EPSILONS (1: plain A*) and ARA* from ε = 3, each
+    run to its end (SWEEP_LIMIT), into ``results["epsilon_sweep"]``."""
+    results = json.loads(RESULTS.read_text())
+    optima = json.loads(OPTIMUM.read_text()) if OPTIMUM.exists() else {}
+    max_expansions = planner.params.search.max_expansions
+    planner.params.search.max_expansions = 10**9
+    try:
+        for name in names:
+            source, request = all_maps[name]
+            optimum = (optima.get(name) or {}).get("cost")
+            load_before = load_average()
+            rows = []
+            for planner_name, eps in ([("astar", 1.0)]
+                                      + [("weighted_astar", e) for e in SWEEP_EPSILONS[1:]]
+                                      + [("arastar", 3.0)]):
+                runs = [run(planner, source, request, planner_name, eps, "dijkstra",
+                            SWEEP_LIMIT, optimum) for _ in range(repeats)]
+                row = {"planner": planner_name, "heuristic": "dijkstra",
+                       "initial_epsilon": eps, **summarize(runs, optimum), "each": runs}
+                rows.append(row)
+                print(f"{name:13s} {planner_name:15s} eps {eps:<5} time "
+                      f"{_ms(row['elapsed_s'])} eps1 {_ms(row['time_to_epsilon_1_s'])} "
+                      f"optimum {_ms(row['time_to_optimum_s'])} cost {_num(row['final_cost'])}"
+                      f" ({_num(row.get('final_cost_over_optimum'))}) exp {row['expansions']}",
+                      flush=True)
+            results.setdefault("epsilon_sweep", {})[name] = {
+                "rows": rows, "time_limit_s": SWEEP_LIMIT, "optimum": optimum,
+                "command": f"{COMMAND} --sweep", "date": datetime.now(UTC).isoformat(),
+                "loadavg_before": load_before, "loadavg_after": load_average()}
+            RESULTS.write_text(json.dumps(results, indent=1))
+    finally:
+        planner.params.search.max_expansions = max_expansions
+    print(f"wrote {RESULTS}")
+    return 0
 
 
 def optimum_main(planner: FootstepPlanner, all_maps: dict, names: list[str]) -> int:
