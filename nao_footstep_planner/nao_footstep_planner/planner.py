@@ -77,7 +77,7 @@ class PlanResult:
     start_left: FootPose | None = None
     start_right: FootPose | None = None
     cost: float = math.inf
-    epsilon: float = math.inf
+    epsilon: float = math.inf  # the bound of the last pass (a proof with admissible heuristics)
     planning_time: float = 0.0  # s, including the set-up (heuristic, start/goal checks)
     expansions: int = 0
     planner: str = ""

@@ -47,7 +47,8 @@ class Solution:
 
     path: list[int]  # keys from a start key to GOAL (GOAL included)
     cost: float
-    epsilon: float  # suboptimality bound: cost <= epsilon * optimal cost
+    # suboptimality bound: cost <= epsilon * optimal cost if the heuristic is admissible
+    epsilon: float
     time: float  # s since the search started
     expansions: int  # expansions so far
 

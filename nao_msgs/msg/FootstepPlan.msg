@@ -12,7 +12,12 @@ Footstep[] steps
 # Path cost of the plan (sum of transition costs, same units as the planner's cost model).
 float64 cost
 
-# Suboptimality bound of the returned plan: cost <= epsilon * optimal cost (1.0 = optimal).
+# Suboptimality bound of the returned plan: the inflation of the search pass that returned it
+# (ARA*: min(epsilon, cost / min over OPEN and INCONS of g + h)). A proof, cost <= epsilon *
+# optimal cost (1.0 = optimal), with the admissible heuristics (euclidean, euclidean_step,
+# geodesic); with the planner's default heuristic, dijkstra, which is not admissible, it is
+# the same number but not a guarantee (measured: plans at epsilon 1.0 up to 0.3 % above the
+# optimum on the benchmark maps).
 float64 epsilon
 
 # Wall-clock time spent planning [s].
