@@ -272,7 +272,8 @@ def main() -> int:
             runs = [proved_optimum(planner, source, request, "geodesic", 600.0)
                     for _ in range(repeats)]
             optimum = (optima.get(name) or {}).get("cost")
-            entry = {"runs": runs, "median_time_s": median([r["time_s"] for r in runs]),
+            entry = {"date": datetime.now(UTC).isoformat(), "command": f"{COMMAND} --proof",
+                     "runs": runs, "median_time_s": median([r["time_s"] for r in runs]),
                      "exhaustive_optimum": optimum,
                      "equals_optimum": bool(optimum) and all(
                          r["cost"] is not None and abs(r["cost"] - optimum) < 1e-9
@@ -296,6 +297,10 @@ def main() -> int:
                      "machine": f"{platform.machine()}, {platform.python_version()}",
                      "time_limit_s": limit, "repeats": repeats,
                      "lattice_warm_up_s": warm_up, "maps": {}}
+    if RESULTS.exists():  # the --proof and --sweep sections (each dated) stay
+        previous = json.loads(RESULTS.read_text())
+        results.update({k: previous[k] for k in ("proved_optimum", "epsilon_sweep")
+                        if k in previous})
     for map_name in names:
         source, request = all_maps[map_name]
         optimum = (optima.get(map_name) or {}).get("cost")
