@@ -473,8 +473,8 @@ class CompiledSearch:
 
     A :class:`~nao_footstep_planner.search.PassCore`: :meth:`improve_path` runs one pass at
     the current ε; :meth:`next_pass` moves OPEN ∪ INCONS into the next pass's heap.
-    :func:`compiled_astar` is one pass, :func:`compiled_arastar` all of them, both through
-    :func:`~nao_footstep_planner.search.anytime_passes`."""
+    :func:`compiled_arastar` runs them through
+    :func:`~nao_footstep_planner.search.anytime_passes` (one pass for A* and weighted A*)."""
 
     def __init__(self, problem, heuristic_name: str, epsilon: float, deadline: float,
                  max_expansions: int, field=None) -> None:
@@ -586,22 +586,14 @@ class CompiledSearch:
                 return path
 
 
-def compiled_astar(problem, heuristic_name: str, epsilon: float = 1.0,
-                   time_limit: float = math.inf, max_expansions: int = 10**9,
-                   field=None) -> SearchResult:
-    """A* (ε = 1) or weighted A* (one pass at ε > 1, without re-expansions, its solution's
-    bound as in :func:`compiled_arastar`) on a 2D :class:`FootstepProblem`; ``field``: the
-    :class:`~nao_footstep_planner.geodesic.GeodesicField` of the geodesic heuristic (None for
-    the others)."""
-    return compiled_arastar(problem, heuristic_name, epsilon, epsilon, time_limit=time_limit,
-                            max_expansions=max_expansions, field=field)
-
-
 def compiled_arastar(problem, heuristic_name: str, initial_epsilon: float,
                      final_epsilon: float = 1.0, epsilon_decrement: float = 0.5,
                      epsilon_factor: float = 1.0, time_limit: float = math.inf,
                      max_expansions: int = 10**9, field=None) -> SearchResult:
-    """ARA* on the compiled kernels: :func:`~nao_footstep_planner.search.anytime_passes`
+    """ARA* on the compiled kernels (``initial_epsilon == final_epsilon``: one weighted A*
+    pass, A* at 1; ``field``: the geodesic heuristic's
+    :class:`~nao_footstep_planner.geodesic.GeodesicField`, None for the others):
+    :func:`~nao_footstep_planner.search.anytime_passes`
     (the schedule, bounds and stop reasons of the Python core) over a
     :class:`CompiledSearch`. Passes with ε > 1 collect improved closed states in INCONS; the
     pass at ε = 1 re-opens them (A*), so that it stays optimal with a heuristic that is

@@ -364,17 +364,13 @@ class FootstepPlanner:
         setup = time.perf_counter() - started
         remaining = max(0.0, limit - setup)
         if self._compiled(settings, request):
-            field = getattr(problem.h, "field", None)
-            if planner == "arastar":
-                search = compiled_search.compiled_arastar(
-                    problem, settings["heuristic"], eps0, final,
-                    epsilon_decrement=self.params.search.epsilon_decrement,
-                    epsilon_factor=self.params.search.epsilon_factor, time_limit=remaining,
-                    max_expansions=self.params.search.max_expansions, field=field)
-            else:
-                search = compiled_search.compiled_astar(
-                    problem, settings["heuristic"], epsilon=eps0, time_limit=remaining,
-                    max_expansions=self.params.search.max_expansions, field=field)
+            # A* (ε 1) and weighted A* (final = ε0) are ARA* with a single pass
+            search = compiled_search.compiled_arastar(
+                problem, settings["heuristic"], eps0, final,
+                epsilon_decrement=self.params.search.epsilon_decrement,
+                epsilon_factor=self.params.search.epsilon_factor, time_limit=remaining,
+                max_expansions=self.params.search.max_expansions,
+                field=getattr(problem.h, "field", None))
             return self.result(problem, search, settings, time.perf_counter() - started, setup)
         search = anytime_search(problem, list(START_KEYS.values()), initial_epsilon=eps0,
                                 final_epsilon=final,
