@@ -24,6 +24,8 @@ it; a guard condition wakes the wait), ``ExternalShutdownException`` is raised.
 
 from __future__ import annotations
 
+import signal
+import threading
 import time
 from collections.abc import Iterator
 from contextlib import ExitStack, contextmanager
@@ -151,3 +153,23 @@ def until_shutdown() -> Iterator[None]:
     except _rclpy.RCLError:
         if rclpy.ok():
             raise
+    # After a shutdown, SIGINT does nothing for the rest of the process (main thread only).
+    # rclpy's signal handler shuts the context down first and then chains to Python's, and
+    # the signal may land in a DDS thread: the main thread can see the shutdown (the
+    # executor's ExternalShutdownException, or a loop on rclpy.ok() ending) before Python
+    # raises the signal's KeyboardInterrupt, which then hit the caller's clean-up after the
+    # block (a fresh clone's `nao topic echo` exited with 130 on one SIGINT). A pending
+    # signal runs the handler installed by then: a no-op (not SIG_IGN, which children would
+    # inherit across exec). After a SIGTERM shutdown later SIGINTs do nothing too: the
+    # process is ending either way.
+    while True:
+        try:
+            if not rclpy.ok() and threading.current_thread() is threading.main_thread():
+                signal.signal(signal.SIGINT, _after_shutdown)
+            return
+        except KeyboardInterrupt:  # the late interrupt itself, before the no-op took over
+            continue
+
+
+def _after_shutdown(signum: int, frame: object) -> None:
+    """SIGINT handler once :func:`until_shutdown` has seen the shutdown: nothing to do."""
