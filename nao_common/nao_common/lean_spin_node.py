@@ -143,14 +143,18 @@ def until_shutdown() -> Iterator[None]:
     lands between the executor's ``context.ok()`` check and the creation of its next wait set,
     rclpy raises ``RCLError: failed to initialize wait set: the given context is not valid``
     instead (seen once in a fresh clone's test run: the talker demo's log held that traceback).
-    :func:`until_shutdown` treats all three as the end of the node, and re-raises an ``RCLError``
-    while the context is still valid (a real error).
+    When the signal's ``KeyboardInterrupt`` is raised inside the Python code that builds a taken
+    message (the message class's constructor, called from rclpy's C++ ``take_message``), the
+    conversion returns nothing and pybind11 turns it into ``RuntimeError: Unable to convert call
+    argument '0' to Python object`` (a fresh clone's mission: the walking node exited with 1 on
+    shutdown). :func:`until_shutdown` treats all of them as the end of the node, and re-raises a
+    ``RuntimeError`` (``RCLError`` is one) while the context is still valid (a real error).
     """
     try:
         yield
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except _rclpy.RCLError:
+    except RuntimeError:  # RCLError, or the interrupted message conversion
         if rclpy.ok():
             raise
     # After a shutdown, SIGINT does nothing for the rest of the process (main thread only).

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import signal
+import time
 
 import pytest
 import rclpy
-from rclpy.executors import ExternalShutdownException
+import std_msgs.msg._string
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 
 from nao_common.lean_spin_node import until_shutdown
@@ -31,6 +33,47 @@ def test_the_wait_set_error_after_shutdown_ends_quietly(context):
         _rclpy.WaitSet(0, 1, 0, 0, 0, 0, context.handle)
         reached.append("created")
     assert reached == []
+
+
+def test_an_interrupt_inside_a_message_conversion_ends_quietly(context, monkeypatch):
+    """The signal's KeyboardInterrupt raised while rclpy's take_message builds the Python
+    message: pybind11 reports it as a RuntimeError (the walking node's shutdown traceback)."""
+    node = rclpy.create_node("interrupted_take")
+    executor = SingleThreadedExecutor()
+    try:
+        taken = []
+        node.create_subscription(std_msgs.msg.String, "interrupted_take", taken.append, 10)
+        publisher = node.create_publisher(std_msgs.msg.String, "interrupted_take", 10)
+        message = std_msgs.msg.String(data="last")
+        executor.add_node(node)
+
+        def interrupted_init(self, **kwargs):  # what a SIGINT in the constructor amounts to
+            rclpy.shutdown()  # rclpy's handler shuts the context down, then Python's raises
+            raise KeyboardInterrupt
+
+        errors = []
+        with until_shutdown():
+            deadline = time.monotonic() + 10.0
+            while rclpy.ok() and time.monotonic() < deadline:
+                publisher.publish(message)
+                time.sleep(0.01)
+                with monkeypatch.context() as patch:
+                    patch.setattr(std_msgs.msg._string.String, "__init__", interrupted_init)
+                    try:
+                        executor.spin_once(timeout_sec=0.1)
+                    except RuntimeError as error:  # the form it takes, seen here first
+                        errors.append(str(error))
+                        raise
+        assert taken == [] and not rclpy.ok()
+        assert errors and "to Python object" in errors[0]
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+
+
+def test_a_runtime_error_while_running_propagates(context):
+    with pytest.raises(RuntimeError), until_shutdown():
+        raise RuntimeError("Unable to convert call argument '0' to Python object")
 
 
 def test_a_real_rcl_error_while_running_propagates(context):
