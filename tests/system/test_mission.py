@@ -40,6 +40,10 @@ def run_dir(tmp_path_factory):
     assert "Traceback" not in result.stdout + result.stderr
     printed = Path(result.stdout.strip().splitlines()[-1])
     assert printed.is_dir() and printed.parent == root
+    # every node ends cleanly on the shutdown's SIGINT (no exit code 1 from a traceback)
+    assert "process has died" not in result.stdout + result.stderr
+    for log in (printed / "logs").glob("*.log"):
+        assert "Traceback" not in log.read_text(), log.name
     return printed
 
 
