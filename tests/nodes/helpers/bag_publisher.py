@@ -12,7 +12,8 @@ Sequence (lines on stdout): READY once every topic has ``--subscribers`` subscri
 PHASE1_DONE after ``--count`` messages per streamed topic, a pause of ``--pause`` s,
 PHASE2_START, the second ``--count`` messages, then the pickle ``--out`` is written
 ({topic: {"type": str, "messages": [bytes, ...]}, "phase1": {topic: n}}) and DONE printed;
-the node lingers ``--linger`` s so reliable deliveries complete.
+the node waits up to ``--ack-timeout`` s for every subscriber's acknowledgement (ACKED is
+printed), then lingers ``--linger`` s so the subscribers take what they received.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import time
 
 import rclpy
 from geometry_msgs.msg import TransformStamped
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -89,6 +91,8 @@ def main() -> int:
     parser.add_argument("--rate", type=float, default=150.0, help="Hz per streamed topic")
     parser.add_argument("--pause", type=float, default=1.5)
     parser.add_argument("--linger", type=float, default=1.0)
+    parser.add_argument("--ack-timeout", type=float, default=7.0,
+                        help="s to wait for the subscribers' acknowledgements before lingering")
     parser.add_argument("--match-timeout", type=float, default=60.0)
     args = parser.parse_args()
 
@@ -138,6 +142,16 @@ def main() -> int:
                                     for t, m in published.items()},
                          "phase1": phase1}, f)
         print("DONE", flush=True)
+        # Reliable delivery of the last samples: a reader that lost a fragment of the last
+        # message learns of it only from the writer's next heartbeat (Fast DDS: every 3 s,
+        # WriterTimes.heartbeat_period), so a linger of 2 s could end the process before the
+        # repair (both recorders once missed the last point cloud on a loaded machine). Wait for
+        # the acknowledgements first, for two heartbeat periods at most: the SIGKILLed recorder
+        # never acknowledges, so with it the wait always takes the whole time limit.
+        waited = time.monotonic()
+        acked = all(p.wait_for_all_acked(Duration(seconds=args.ack_timeout))
+                    for p in pubs.values())
+        print(f"ACKED {acked} after {time.monotonic() - waited:.2f} s", flush=True)
         time.sleep(args.linger)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
