@@ -27,6 +27,10 @@ A* (ε = 1) in the compiled core with the admissible geodesic heuristic, to the 
 must equal the exhaustive optimum), ``--repeats`` times per map, into the main results.
 ``--sweep`` runs weighted A* with the default dijkstra heuristic at several ε (1: A*) and ARA*
 to their ends (time, expansions, cost over the optimum) into the main results.
+``--deficit`` (about 3 min) measures where the dijkstra heuristic falls short: along a plan of
+the optimum's cost on wall_gap (weighted A* ε 1.05 in the Python core, whose states it keeps),
+the deficit (remaining cost - h) at every state, and on an empty map the cost of a 2 m walk
+at each yaw bin between 0 and 45 degrees (the lattice's anisotropy).
 The dijkstra heuristic's admissibility is measured along
 the best plan: max over its states of h(s) / (remaining cost of that plan), and at the start
 against the optimum. The local planner (aborting A*, 15 ms budget) is timed over cycles along a
@@ -252,6 +256,9 @@ def main() -> int:
     parser.add_argument("--sweep", action="store_true",
                         help="weighted A* over SWEEP_EPSILONS and ARA* to the end (dijkstra "
                              "heuristic) into the results")
+    parser.add_argument("--deficit", action="store_true",
+                        help="the dijkstra heuristic's deficit along the wall_gap optimum and "
+                             "the free-space cost per heading, into the results")
     parser.add_argument("--local-only", action="store_true",
                         help="re-run only the local planner into the existing results")
     args = parser.parse_args()
@@ -286,6 +293,12 @@ def main() -> int:
     if args.sweep:
         return sweep_main(planner, all_maps, args.maps or [n for n in names if "4x4" in n],
                           repeats)
+    if args.deficit:
+        results = json.loads(RESULTS.read_text())
+        results["heuristic_deficit"] = deficit_main(planner, all_maps)
+        RESULTS.write_text(json.dumps(results, indent=1))
+        print(f"wrote {RESULTS}")
+        return 0
     if args.local_only:
         results = json.loads(RESULTS.read_text())
         results.update(local_results(planner, all_maps, 20 if args.quick else 60, repeats))
@@ -297,10 +310,10 @@ def main() -> int:
                      "machine": f"{platform.machine()}, {platform.python_version()}",
                      "time_limit_s": limit, "repeats": repeats,
                      "lattice_warm_up_s": warm_up, "maps": {}}
-    if RESULTS.exists():  # the --proof and --sweep sections (each dated) stay
+    if RESULTS.exists():  # the --proof, --sweep and --deficit sections (each dated) stay
         previous = json.loads(RESULTS.read_text())
-        results.update({k: previous[k] for k in ("proved_optimum", "epsilon_sweep")
-                        if k in previous})
+        results.update({k: previous[k] for k in ("proved_optimum", "epsilon_sweep",
+                                                 "heuristic_deficit") if k in previous})
     for map_name in names:
         source, request = all_maps[map_name]
         optimum = (optima.get(map_name) or {}).get("cost")
@@ -376,6 +389,52 @@ def sweep_main(planner: FootstepPlanner, all_maps: dict, names: list[str], repea
         planner.params.search.max_expansions = max_expansions
     print(f"wrote {RESULTS}")
     return 0
+
+
+def deficit_main(planner: FootstepPlanner, all_maps: dict, epsilon: float = 1.05) -> dict:
+    """The dijkstra heuristic's deficit along a wall_gap plan, and free-space costs per yaw."""
+    source, request = all_maps["wall_gap_4x4"]
+    planner.set_occupancy_grid(source)
+    req = dataclasses.replace(request, heuristic="dijkstra", planner="weighted_astar",
+                              initial_epsilon=epsilon, time_limit=600.0)
+    problem, _ = planner.prepare(req)
+    started = time.perf_counter()
+    search = anytime_search(problem, list(START_KEYS.values()), initial_epsilon=epsilon,
+                            final_epsilon=epsilon, time_limit=600.0)
+    solution = search.solution
+    out: dict = {"date": datetime.now(UTC).isoformat(), "command": f"{COMMAND} --deficit",
+                 "map": "wall_gap_4x4", "epsilon": epsilon,
+                 "search_s": time.perf_counter() - started}
+    if solution is not None:
+        g = [0.0]
+        for a, b in zip(solution.path, solution.path[1:], strict=False):
+            g.append(g[-1] + dict(problem.successors(a))[b])
+        states = []
+        for key, g_key in zip(solution.path, g, strict=True):
+            if key == GOAL:
+                break
+            h = problem.heuristic(key)
+            yaw_bin = problem.unpack(key)[2] if key >= 0 else None
+            states.append({"g": g_key, "remaining": solution.cost - g_key, "h": h,
+                           "deficit": solution.cost - g_key - h, "yaw_bin": yaw_bin})
+        out.update(cost=solution.cost, states=states)
+        print("deficit along the plan:", " ".join(f"{s['deficit']:.2f}" for s in states),
+              flush=True)
+    room_map = MapSource(room(), 0.01)
+    walks = []
+    for b in range(problem.lattice.bins // 8 + 1):
+        theta = problem.lattice.angle(b)
+        sx, sy = 2 - math.cos(theta), 2 - math.sin(theta)
+        walk = feet((sx, sy, theta), (sx + 2 * math.cos(theta), sy + 2 * math.sin(theta), theta))
+        planner.set_occupancy_grid(room_map)
+        result = planner.plan(dataclasses.replace(walk, planner="weighted_astar",
+                                                  initial_epsilon=1.02, heuristic="dijkstra",
+                                                  time_limit=60.0))
+        walks.append({"yaw_deg": math.degrees(theta), "cost": result.cost,
+                      "steps": len(result.steps), "expansions": result.expansions})
+        print(f"2 m at {math.degrees(theta):4.1f} deg: cost {result.cost:.4f}", flush=True)
+    out["free_walks_2m"] = walks
+    return out
 
 
 def optimum_main(planner: FootstepPlanner, all_maps: dict, names: list[str]) -> int:
