@@ -135,7 +135,7 @@ def spin_waking(node: Node, period: float = 0.5) -> None:
 
 
 @contextmanager
-def until_shutdown() -> Iterator[None]:
+def until_shutdown(grace: float = 1.0) -> Iterator[None]:
     """``with until_shutdown(): rclpy.spin(node)``: leaves the block quietly on shutdown.
 
     rclpy's signal handlers shut the default context down; a spinning executor then raises
@@ -147,21 +147,31 @@ def until_shutdown() -> Iterator[None]:
     message (the message class's constructor, called from rclpy's C++ ``take_message``), the
     conversion returns nothing and pybind11 turns it into ``RuntimeError: Unable to convert call
     argument '0' to Python object`` (a fresh clone's mission: the walking node exited with 1 on
-    shutdown). :func:`until_shutdown` treats all of them as the end of the node, and re-raises a
-    ``RuntimeError`` (``RCLError`` is one) while the context is still valid (a real error).
+    shutdown). :func:`until_shutdown` treats all of them as the end of the node. The signal's
+    two effects race: rclpy's signal thread shuts the context down, Python raises the
+    ``KeyboardInterrupt`` in the main thread, either may come first (a fresh clone's planner
+    node saw the conversion error while the context was still valid). So a ``RuntimeError``
+    (``RCLError`` is one) is re-raised only if the context stays valid for ``grace`` [s] more
+    (a real error; it reaches the caller that much later), and after a ``KeyboardInterrupt``
+    the block ends once the context is down (at most ``grace`` later), so that the caller
+    destroys its node after the middleware's shutdown, not during it.
     """
     try:
         yield
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
+    except KeyboardInterrupt:
+        # rclpy's signal thread may still be shutting the context down (rmw_shutdown): the
+        # caller's clean-up destroying publishers meanwhile crashed Fast DDS (a segfault in
+        # Publisher.destroy, in 1 of 6 runs of the state publisher's node test)
+        _shuts_down_within(grace)
     except RuntimeError:  # RCLError, or the interrupted message conversion
-        if rclpy.ok():
+        if not _shuts_down_within(grace):
             raise
     # After a shutdown, SIGINT does nothing for the rest of the process (main thread only).
-    # rclpy's signal handler shuts the context down first and then chains to Python's, and
-    # the signal may land in a DDS thread: the main thread can see the shutdown (the
-    # executor's ExternalShutdownException, or a loop on rclpy.ok() ending) before Python
-    # raises the signal's KeyboardInterrupt, which then hit the caller's clean-up after the
+    # The main thread can see the shutdown (the executor's ExternalShutdownException, or a
+    # loop on rclpy.ok() ending) before Python raises the signal's KeyboardInterrupt (the
+    # signal may land in a DDS thread), which then hit the caller's clean-up after the
     # block (a fresh clone's `nao topic echo` exited with 130 on one SIGINT). A pending
     # signal runs the handler installed by then: a no-op (not SIG_IGN, which children would
     # inherit across exec). After a SIGTERM shutdown later SIGINTs do nothing too: the
@@ -172,6 +182,25 @@ def until_shutdown() -> Iterator[None]:
                 signal.signal(signal.SIGINT, _after_shutdown)
             return
         except KeyboardInterrupt:  # the late interrupt itself, before the no-op took over
+            continue
+
+
+def _shuts_down_within(grace: float) -> bool:
+    """Whether the default context is shut down now or within ``grace`` [s] (polled).
+
+    ``rclpy.ok()`` turns false only after ``rcl_shutdown`` has shut the middleware down (rcl
+    invalidates the context after ``rmw_shutdown`` returns). A second SIGINT meanwhile does
+    not end the wait early.
+    """
+    deadline = time.monotonic() + grace
+    while True:
+        try:
+            if not rclpy.ok():
+                return True
+            if time.monotonic() >= deadline:
+                return False
+            time.sleep(0.01)
+        except KeyboardInterrupt:
             continue
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import signal
+import threading
 import time
 
 import pytest
@@ -71,19 +72,48 @@ def test_an_interrupt_inside_a_message_conversion_ends_quietly(context, monkeypa
         node.destroy_node()
 
 
+def test_the_conversion_error_before_the_context_is_down_ends_quietly(context):
+    """The signal's KeyboardInterrupt can beat rclpy's signal thread to it: the error comes
+    while the context is still valid, and the shutdown follows within milliseconds."""
+    shutdown = threading.Timer(0.05, rclpy.shutdown)
+    shutdown.start()
+    try:
+        with until_shutdown():
+            raise RuntimeError("Unable to convert call argument '0' to Python object")
+    finally:
+        shutdown.join()
+    assert not rclpy.ok()
+
+
+def test_after_the_interrupt_the_block_ends_once_the_context_is_down(context):
+    """SIGINT: Python's KeyboardInterrupt and rclpy's signal thread shutting the context down
+    race; the caller's clean-up (destroy_node) must come after the shutdown, not during it
+    (destroying publishers during it crashed Fast DDS)."""
+    shutdown = threading.Timer(0.05, rclpy.shutdown)
+    shutdown.start()
+    try:
+        with until_shutdown():
+            raise KeyboardInterrupt
+        assert not rclpy.ok()
+    finally:
+        shutdown.join()
+
+
 def test_a_runtime_error_while_running_propagates(context):
-    with pytest.raises(RuntimeError), until_shutdown():
+    started = time.monotonic()
+    with pytest.raises(RuntimeError), until_shutdown(grace=0.2):
         raise RuntimeError("Unable to convert call argument '0' to Python object")
+    assert time.monotonic() - started >= 0.2 and rclpy.ok()
 
 
 def test_a_real_rcl_error_while_running_propagates(context):
-    with pytest.raises(_rclpy.RCLError), until_shutdown():
+    with pytest.raises(_rclpy.RCLError), until_shutdown(grace=0.2):
         raise _rclpy.RCLError("a real failure")
 
 
 @pytest.mark.parametrize("error", [KeyboardInterrupt, ExternalShutdownException])
 def test_signals_end_quietly(context, error):
-    with until_shutdown():
+    with until_shutdown(grace=0.1):
         raise error()
 
 
