@@ -163,7 +163,7 @@ def until_shutdown(grace: float = 1.0) -> Iterator[None]:
     except KeyboardInterrupt:
         # rclpy's signal thread may still be shutting the context down (rmw_shutdown): the
         # caller's clean-up destroying publishers meanwhile crashed Fast DDS (a segfault in
-        # Publisher.destroy, in 1 of 6 runs of the state publisher's node test)
+        # Publisher.destroy, in 2 to 4 of 12 runs of the state publisher's node test)
         _shuts_down_within(grace)
     except RuntimeError:  # RCLError, or the interrupted message conversion
         if not _shuts_down_within(grace):
