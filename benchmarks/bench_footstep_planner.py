@@ -27,7 +27,7 @@ A* (ε = 1) in the compiled core with the admissible geodesic heuristic, to the 
 must equal the exhaustive optimum), ``--repeats`` times per map, into the main results.
 ``--sweep`` runs weighted A* with the default dijkstra heuristic at several ε (1: A*) and ARA*
 to their ends (time, expansions, cost over the optimum) into the main results.
-``--deficit`` (about 3 min) measures where the dijkstra heuristic falls short: along a plan of
+``--deficit`` (about 2 min) measures where the dijkstra heuristic falls short: along a plan of
 the optimum's cost on wall_gap (weighted A* ε 1.05 in the Python core, whose states it keeps),
 the deficit (remaining cost - h) at every state, and on an empty map the cost of a 2 m walk
 at each yaw bin between 0 and 45 degrees (the lattice's anisotropy).
@@ -165,6 +165,14 @@ def summarize(runs: list[dict], optimum: float | None) -> dict:
     return row
 
 
+def path_costs(problem, path: list[int]) -> list[float]:
+    """g (cost from the start) at each key of a solution path."""
+    g = [0.0]
+    for a, b in zip(path, path[1:], strict=False):
+        g.append(g[-1] + dict(problem.successors(a))[b])
+    return g
+
+
 def admissibility(planner: FootstepPlanner, request: PlanRequest, optimum: float | None,
                   limit: float) -> dict:
     """The dijkstra heuristic along its own best plan: max h / remaining cost; and h(start)
@@ -180,9 +188,7 @@ def admissibility(planner: FootstepPlanner, request: PlanRequest, optimum: float
     solution = search.solution
     if solution is None:
         return out
-    g = [0.0]
-    for a, b in zip(solution.path, solution.path[1:], strict=False):
-        g.append(g[-1] + dict(problem.successors(a))[b])
+    g = path_costs(problem, solution.path)
     worst = 0.0
     for key, g_key in zip(solution.path[:-1], g[:-1], strict=True):
         remaining = solution.cost - g_key
@@ -406,11 +412,8 @@ def deficit_main(planner: FootstepPlanner, all_maps: dict, epsilon: float = 1.05
                  "map": "wall_gap_4x4", "epsilon": epsilon,
                  "search_s": time.perf_counter() - started}
     if solution is not None:
-        g = [0.0]
-        for a, b in zip(solution.path, solution.path[1:], strict=False):
-            g.append(g[-1] + dict(problem.successors(a))[b])
         states = []
-        for key, g_key in zip(solution.path, g, strict=True):
+        for key, g_key in zip(solution.path, path_costs(problem, solution.path), strict=True):
             if key == GOAL:
                 break
             h = problem.heuristic(key)

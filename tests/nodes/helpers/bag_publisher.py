@@ -149,9 +149,10 @@ def main() -> int:
         # the acknowledgements first, for two heartbeat periods at most: the SIGKILLed recorder
         # never acknowledges, so with it the wait always takes the whole time limit.
         waited = time.monotonic()
-        acked = all(p.wait_for_all_acked(Duration(seconds=args.ack_timeout))
-                    for p in pubs.values())
-        print(f"ACKED {acked} after {time.monotonic() - waited:.2f} s", flush=True)
+        deadline = waited + args.ack_timeout  # one limit for all topics, each one waited on
+        acked = [p.wait_for_all_acked(Duration(seconds=max(0.0, deadline - time.monotonic())))
+                 for p in pubs.values()]
+        print(f"ACKED {all(acked)} after {time.monotonic() - waited:.2f} s", flush=True)
         time.sleep(args.linger)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

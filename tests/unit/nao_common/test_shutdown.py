@@ -49,8 +49,8 @@ def test_an_interrupt_inside_a_message_conversion_ends_quietly(context, monkeypa
         executor.add_node(node)
 
         def interrupted_init(self, **kwargs):  # what a SIGINT in the constructor amounts to
-            rclpy.shutdown()  # rclpy's handler shuts the context down, then Python's raises
-            raise KeyboardInterrupt
+            rclpy.shutdown()  # one order of the race: rclpy's signal thread ends the context,
+            raise KeyboardInterrupt  # then Python raises the interrupt
 
         errors = []
         with until_shutdown():
@@ -123,9 +123,10 @@ def test_other_errors_propagate(context):
 
 
 def test_the_signals_interrupt_after_the_block_is_absorbed(context):
-    """rclpy shuts the context down before it chains to Python's SIGINT handler: the block can
-    end on the shutdown first, and the KeyboardInterrupt come during the clean-up after it."""
-    rclpy.shutdown()  # what rclpy's signal handler does first
+    """rclpy's signal thread can shut the context down before Python raises the SIGINT's
+    KeyboardInterrupt: the block can end on the shutdown first, and the interrupt come during
+    the clean-up after it."""
+    rclpy.shutdown()  # what rclpy's signal thread does
     with until_shutdown():
         raise ExternalShutdownException()
     signal.raise_signal(signal.SIGINT)  # then Python's handler runs (would raise here)
