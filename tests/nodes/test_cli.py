@@ -107,6 +107,13 @@ def ok(*args: str, timeout: float = 60.0) -> str:
     return result.stdout
 
 
+# Listings spin a fixed discovery time (3.2 s: Fast DDS announces every 3 s). Run two or three
+# at once beside the helpers on a loaded 2-core machine, they did not always see every peer
+# within it (fresh clones' CI runs: the action server once, the talker in `node list` once), so
+# the listings started together with ok_all wait this long.
+CONCURRENT_SPIN_TIME = "8"
+
+
 def ok_all(*commands: tuple[str, ...]) -> list[str]:
     """Run independent ``nao`` commands at once (each mostly waits for discovery)."""
     with ThreadPoolExecutor(max_workers=len(commands)) as pool:
@@ -196,7 +203,8 @@ def test_topic_echo_stops_cleanly_on_sigint(talker):
 
 
 def test_service_list_and_type(talker):
-    listing, service_type = ok_all(("service", "list", "-t"), ("service", "type", "/basic_types"))
+    listing, service_type = ok_all(("service", "list", "-t", "--spin-time", CONCURRENT_SPIN_TIME),
+                                   ("service", "type", "/basic_types"))
     lines = listing.splitlines()
     assert "/set_flag [std_srvs/srv/SetBool]" in lines
     assert "/cli_test_talker/get_parameters [rcl_interfaces/srv/GetParameters]" in lines
@@ -204,9 +212,10 @@ def test_service_list_and_type(talker):
 
 
 def test_topic_and_service_find_by_type(talker):
-    topics, services, count = ok_all(("topic", "find", "std_msgs/msg/String"),
-                                     ("service", "find", "std_srvs/srv/SetBool"),
-                                     ("topic", "find", "nao_msgs/FootPressure", "-c"))
+    spin = ("--spin-time", CONCURRENT_SPIN_TIME)
+    topics, services, count = ok_all(("topic", "find", "std_msgs/msg/String", *spin),
+                                     ("service", "find", "std_srvs/srv/SetBool", *spin),
+                                     ("topic", "find", "nao_msgs/FootPressure", "-c", *spin))
     assert "/chatter" in topics.split() and "/foot_pressure" not in topics.split()
     assert services.split() == ["/set_flag"]
     assert count.strip() == "1"
@@ -261,7 +270,7 @@ def test_param_set_with_wrong_type_fails(talker):
 
 def test_node_list_and_info(talker, listener):
     node_list, info, listener_info = ok_all(
-        ("node", "list"), ("node", "info", "/cli_test_talker"),
+        ("node", "list", "--spin-time", CONCURRENT_SPIN_TIME), ("node", "info", "/cli_test_talker"),
         ("node", "info", "cli_test_listener"))
     names = node_list.split()
     assert "/cli_test_talker" in names and "/cli_test_listener" in names
@@ -302,11 +311,10 @@ def action_server() -> Iterator[HelperProcess]:
 
 
 def test_action_list_type_and_info(action_server):
-    # discovery waits a fixed spin time; three CLIs starting at once on a loaded 2-core
-    # machine did not always see the server within the default 3.2 s (fresh clones' CI runs)
-    listing, typed, info = ok_all(("action", "list", "-t", "--spin-time", "8"),
+    spin = ("--spin-time", CONCURRENT_SPIN_TIME)
+    listing, typed, info = ok_all(("action", "list", "-t", *spin),
                                   ("action", "type", "/cli_fibonacci"),
-                                  ("action", "info", "/cli_fibonacci", "-t", "--spin-time", "8"))
+                                  ("action", "info", "/cli_fibonacci", "-t", *spin))
     assert "/cli_fibonacci [test_msgs/action/Fibonacci]" in listing.splitlines()
     assert typed.strip() == "test_msgs/action/Fibonacci"
     assert "Action servers: 1" in info
