@@ -18,8 +18,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("-a", "--all", action="store_true",
                    help="also list hidden nodes (name starts with '_')")
     p.add_argument("-c", "--count-nodes", action="store_true", help="only print the count")
-    p.add_argument("--spin-time", type=float, default=_graph.DISCOVERY_TIME,
-                   help="minimum time to wait for discovery [s]")
+    _graph.add_spin_time(p)
     p.set_defaults(func=_list)
 
     p = verbs.add_parser("info", help="publishers, subscribers, services, actions of a node")
