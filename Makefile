@@ -1,5 +1,6 @@
 # The NAO humanoid stack: set-up, tests and the main job.
-#   make setup    create .venv from the lock file, build the interfaces, install every package
+#   make setup    create .venv from the lock file, build the interfaces, install every package,
+#                 compile the footstep planner's numba kernels into their cache
 #   make test     setup + the whole test suite (ruff included)
 #   make mission  setup + the default mission in the default world
 # Every target is idempotent and incremental: stamps in .venv/.stamps record what is done.
@@ -20,7 +21,7 @@ PIP := $(BIN)/python -m pip --disable-pip-version-check
 PYTEST_ARGS ?=
 
 .PHONY: setup test mission lock clean
-setup: $(STAMPS)/packages
+setup: $(STAMPS)/packages $(STAMPS)/kernels
 
 $(STAMPS)/venv:
 	@$(PYTHON) -c 'import sys; assert (3, 11) <= sys.version_info[:2] <= (3, 13), "Python 3.11-3.13 needed, got " + sys.version.split()[0]'
@@ -44,6 +45,13 @@ $(STAMPS)/nao_msgs: $(STAMPS)/deps tools/build_interface.sh tools/cmake/fix_whee
 
 $(STAMPS)/packages: $(STAMPS)/tf2_msgs $(STAMPS)/nao_msgs $(PY_PACKAGE_FILES)
 	$(PIP) install --quiet --no-deps --no-build-isolation --use-pep517 --config-settings editable_mode=compat $(foreach p,$(PY_PACKAGES),-e ./$(p))
+	@touch $@
+
+# The footstep planner's numba kernels, compiled into their cache once per change of their sources
+# (a fresh planner node would otherwise spend most of its start-up compiling them).
+KERNEL_SOURCES := $(addprefix nao_footstep_planner/nao_footstep_planner/,compiled_search.py geodesic.py precompile.py)
+$(STAMPS)/kernels: $(STAMPS)/packages $(KERNEL_SOURCES)
+	$(BIN)/python -m nao_footstep_planner.precompile
 	@touch $@
 
 test: setup

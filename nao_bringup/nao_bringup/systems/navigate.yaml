@@ -53,4 +53,7 @@ nodes:
       - {search: {planner: arastar, heuristic: dijkstra, time_limit: 5.0},
          collision: {terrain: 2d}}
     ready: {service: /plan_footsteps}
+    # its warm-up builds every step table (about 5 s alone, with the kernels `make setup`
+    # compiled; a fresh CI machine starting the whole system at once took more than 30 s)
+    ready_timeout: 60.0
     required: true
