@@ -1,8 +1,9 @@
-"""Probe (not part of the planner): a turn-aware heuristic on the wall_gap map.
+"""Probe (not part of the planner): a turn-aware heuristic on a benchmark map (wall_gap).
 
 Run from the repository root::
 
     .venv/bin/python benchmarks/probe_turn_aware_heuristic.py [TURN_RATE] [--max-expansions N]
+        [--map NAME] [--epsilon EPS]
 
 The dijkstra heuristic's deficit is mostly turning (``bench_footstep_planner.py --deficit``).
 This probe builds a coarse (x, y, heading) graph on the dijkstra heuristic's 5 cm grid: 16
@@ -12,8 +13,8 @@ change to the next heading costs ``TURN_RATE`` per radian. One scipy Dijkstra fr
 cell at the goal heading gives the cost-to-go D(x, y, k); a state's value is the smaller of its
 two nearest headings' D (bilinear in x, y) plus the turn to them, shifted as the dijkstra
 heuristic is (- rate * half the goal stance + the last step), and never below the dijkstra
-heuristic. Plain A* (ε = 1) with it runs in the Python core (25-50 µs per expansion), and the
-cost is compared with the exhaustive optimum (8.7637).
+heuristic. Weighted A* (default ε = 1: plain A*) with it runs in the Python core (25-50 µs
+per expansion), and the cost is compared with the exhaustive optimum (wall_gap: 8.7637).
 """
 
 from __future__ import annotations
@@ -86,10 +87,12 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("turn", type=float, nargs="?", default=0.23, help="cost per radian")
     parser.add_argument("--max-expansions", type=int, default=1_500_000)
+    parser.add_argument("--map", default="wall_gap_4x4", help="a map of the benchmark")
+    parser.add_argument("--epsilon", type=float, default=1.0, help="weighted A*'s ε")
     args = parser.parse_args()
     planner = FootstepPlanner(PlannerParams())
     planner.warm_up()
-    source, request = maps()["wall_gap_4x4"]
+    source, request = maps()[args.map]
     planner.set_occupancy_grid(source)
     problem, _ = planner.prepare(dataclasses.replace(
         request, heuristic="dijkstra", planner="astar", initial_epsilon=1.0, time_limit=900.0))
@@ -138,12 +141,12 @@ def main() -> int:
     problem.position_only = False
     h_start = min(problem.heuristic(k) for k in START_KEYS.values())
     started = time.perf_counter()
-    result = anytime_search(problem, list(START_KEYS.values()), initial_epsilon=1.0,
-                            final_epsilon=1.0, time_limit=900.0,
+    result = anytime_search(problem, list(START_KEYS.values()), initial_epsilon=args.epsilon,
+                            final_epsilon=args.epsilon, time_limit=900.0,
                             max_expansions=args.max_expansions)
     cost = result.solution.cost if result.solution else None
     print(f"turn rate {args.turn}: field {field_s * 1e3:.0f} ms, h(start) {h_start:.4f}, "
-          f"A* cost {cost}, {result.expansions} expansions, "
+          f"wA* ε {args.epsilon} cost {cost}, {result.expansions} expansions, "
           f"{time.perf_counter() - started:.1f} s (Python core)")
     return 0
 
