@@ -51,8 +51,11 @@ def beside(dc: int, dr: int) -> list[tuple[int, int]]:
     return []
 
 
-def cost_to_go(free: np.ndarray, res: float, walk: float, turn: float, goal: tuple[int, int, int]):
-    """D[k, r, c]: the graph's cost from (heading k, row r, column c) to ``goal``."""
+def cost_to_go(free: np.ndarray, res: float, walk: float, turn: float, goal: tuple[int, int, int],
+               seeds: tuple[np.ndarray, np.ndarray] | None = None):
+    """D[k, r, c]: the graph's cost from (heading k, row r, column c) to ``goal``, or, with
+    ``seeds`` (node indices (k * rows + r) * cols + c, costs), to the cheapest seed plus its
+    cost."""
     rows_n, cols_n = free.shape
     k_n = len(MOVES)
     r, c = np.nonzero(free)
@@ -79,8 +82,16 @@ def cost_to_go(free: np.ndarray, res: float, walk: float, turn: float, goal: tup
             weights.append(np.full(len(r), turn * abs(wrapped(HEADINGS[k2] - HEADINGS[k]))))
     s, t, w = (np.concatenate(x) for x in (sources, targets, weights))
     n = k_n * rows_n * cols_n
-    backwards = coo_matrix((w, (t, s)), shape=(n, n)).tocsr()
-    return dijkstra(backwards, directed=True, indices=index(*goal)).reshape(k_n, rows_n, cols_n)
+    if seeds is None:
+        backwards = coo_matrix((w, (t, s)), shape=(n, n)).tocsr()
+        return dijkstra(backwards, directed=True,
+                        indices=index(*goal)).reshape(k_n, rows_n, cols_n)
+    # a virtual goal node n reached from each seed node at its seed cost
+    seed_nodes, seed_costs = seeds
+    s, t = np.concatenate([s, seed_nodes]), np.concatenate([t, np.full(len(seed_nodes), n)])
+    w = np.concatenate([w, seed_costs])
+    backwards = coo_matrix((w, (t, s)), shape=(n + 1, n + 1)).tocsr()
+    return dijkstra(backwards, directed=True, indices=n)[:n].reshape(k_n, rows_n, cols_n)
 
 
 def main() -> int:
@@ -88,6 +99,9 @@ def main() -> int:
     parser.add_argument("turn", type=float, nargs="?", default=0.23, help="cost per radian")
     parser.add_argument("--max-expansions", type=int, default=1_500_000)
     parser.add_argument("--map", default="wall_gap_4x4", help="a map of the benchmark")
+    parser.add_argument("--goal-radius", type=float, default=0.0,
+                        help="m: cells this near the goal end the graph at any heading, at the "
+                             "walking rate times their distance")
     parser.add_argument("--epsilon", type=float, default=1.0, help="weighted A*'s ε")
     args = parser.parse_args()
     planner = FootstepPlanner(PlannerParams())
@@ -112,8 +126,16 @@ def main() -> int:
     gu, gv = grid(gx, gy)
     goal_k = int(np.argmin(np.abs(wrapped(HEADINGS - goals[0][2]))))
     started = time.perf_counter()
+    seeds = None
+    if args.goal_radius > 0:
+        rr, cc = np.nonzero(coarse.passable)
+        d = coarse.res * np.hypot(rr - gv, cc - gu)
+        near = d <= args.goal_radius
+        k_n = len(MOVES)
+        nodes = np.concatenate([(k * rows_n + rr[near]) * cols_n + cc[near] for k in range(k_n)])
+        seeds = (nodes, np.tile(walk * d[near], k_n))
     table = cost_to_go(coarse.passable, coarse.res, walk, args.turn,
-                       (goal_k, round(gv), round(gu)))
+                       (goal_k, round(gv), round(gu)), seeds)
     field_s = time.perf_counter() - started
     half = 0.5 * math.hypot(goals[0][0] - goals[1][0], goals[0][1] - goals[1][1])
     tail = 2 * half + problem.step_cost
