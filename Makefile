@@ -49,7 +49,8 @@ $(STAMPS)/packages: $(STAMPS)/tf2_msgs $(STAMPS)/nao_msgs $(PY_PACKAGE_FILES)
 
 # The footstep planner's numba kernels, compiled into their cache once per change of their sources
 # (a fresh planner node would otherwise spend most of its start-up compiling them).
-KERNEL_SOURCES := $(addprefix nao_footstep_planner/nao_footstep_planner/,compiled_search.py geodesic.py precompile.py)
+KERNEL_SOURCES := $(shell grep -l '^from numba' nao_footstep_planner/nao_footstep_planner/*.py) \
+	nao_footstep_planner/nao_footstep_planner/precompile.py
 $(STAMPS)/kernels: $(STAMPS)/packages $(KERNEL_SOURCES)
 	$(BIN)/python -m nao_footstep_planner.precompile
 	@touch $@

@@ -423,13 +423,12 @@ def deficit_main(planner: FootstepPlanner, all_maps: dict, epsilon: float = 1.05
         out.update(cost=solution.cost, states=states)
         print("deficit along the plan:", " ".join(f"{s['deficit']:.2f}" for s in states),
               flush=True)
-    room_map = MapSource(room(), 0.01)
+    planner.set_occupancy_grid(MapSource(room(), 0.01))  # the costs do not depend on caches
     walks = []
     for b in range(problem.lattice.bins // 8 + 1):
         theta = problem.lattice.angle(b)
         sx, sy = 2 - math.cos(theta), 2 - math.sin(theta)
         walk = feet((sx, sy, theta), (sx + 2 * math.cos(theta), sy + 2 * math.sin(theta), theta))
-        planner.set_occupancy_grid(room_map)
         result = planner.plan(dataclasses.replace(walk, planner="weighted_astar",
                                                   initial_epsilon=1.02, heuristic="dijkstra",
                                                   time_limit=60.0))

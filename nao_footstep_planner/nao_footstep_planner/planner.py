@@ -16,7 +16,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from nao_footstep_planner import compiled_search, geodesic
+from nao_footstep_planner import compiled_search, geodesic, precompile
 from nao_footstep_planner.collision import FootstepChecker
 from nao_footstep_planner.expansion import CompiledTable, Expander
 from nao_footstep_planner.geometry import (
@@ -296,8 +296,7 @@ class FootstepPlanner:
         alive afterwards are moved out of the garbage collector's reach (``gc.freeze``): they
         live as long as the planner, and scanning them made every collection slow."""
         self.lattice.warm_up()
-        compiled_search.warm_up()
-        geodesic.warm_up()
+        precompile.precompile()  # the numba kernels: loaded from their cache, or compiled
         geodesic.centre_bound(self.lattice, self.params.collision.margin)
         probe = FootstepChecker(Terrain2D(MapSource(np.zeros((1, 1), np.int8), 1.0),
                                           self.lattice.cell), self.lattice, self.params)

@@ -16,7 +16,8 @@ from nao_footstep_planner import compiled_search, geodesic
 
 
 def precompile() -> float:
-    """Compile (or load) every kernel; returns the time it took (s)."""
+    """Compile (or load) every kernel, once per process (also the first step of
+    ``FootstepPlanner.warm_up``); returns the time it took (s)."""
     started = time.perf_counter()
     compiled_search.warm_up()
     geodesic.warm_up()

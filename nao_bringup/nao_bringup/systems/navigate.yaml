@@ -53,7 +53,8 @@ nodes:
       - {search: {planner: arastar, heuristic: dijkstra, time_limit: 5.0},
          collision: {terrain: 2d}}
     ready: {service: /plan_footsteps}
-    # its warm-up builds every step table (about 5 s alone, with the kernels `make setup`
-    # compiled; a fresh CI machine starting the whole system at once took more than 30 s)
+    # its warm-up builds every step table: about 5 s alone with the kernels `make setup`
+    # compiled, more beside a starting simulator (a fresh CI clone, which also compiled the
+    # kernels then, took more than 30 s)
     ready_timeout: 60.0
     required: true
