@@ -121,6 +121,7 @@ class WalkStep:
 
 MissionStep = StandStep | WalkStep | GotoStep
 STEP_KINDS = ("stand", "walk", "goto")
+SIM_NODE = "sim"  # the node every mission needs
 WALKING_NODE = "walking"  # the node a system needs for walk and goto steps
 
 
@@ -215,11 +216,15 @@ def plan_walks(mission: Mission, params: WalkParams | None = None) -> list[WalkP
 
 def check_system(mission: Mission, system: str, nodes: set[str]) -> None:
     """Check that the system (named ``system``, with the node names ``nodes``) can run the
-    mission's steps: walks and gotos need the walking node, gotos the footstep planner.
+    mission's steps: every mission needs the simulator, walks and gotos the walking node,
+    gotos the footstep planner.
 
     Raises:
-        MissionError: the first step the system cannot do.
+        MissionError: no simulator, or the first step the system cannot do.
     """
+    if SIM_NODE not in nodes:
+        raise MissionError(f"system '{system}' has no node named '{SIM_NODE}' (the simulator): "
+                           "a mission runs in simulation")
     for index, step in enumerate(mission.steps):
         needs = {WalkStep: (WALKING_NODE,), GotoStep: (WALKING_NODE, PLANNER_NODE)}.get(
             type(step), ())

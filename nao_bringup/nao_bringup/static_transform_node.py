@@ -23,6 +23,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from nao_common.lean_spin_node import spin_waking, until_shutdown
+from nao_common.ros_params import declare_flat
 from nao_common.tf_tree import quaternion_from_rpy
 from tf2_msgs.msg import TFMessage
 
@@ -35,12 +36,14 @@ class StaticTransformPublisher(Node):
         super().__init__("static_transform_publisher")
         parent = str(self.declare_parameter("frame_id", "map").value).lstrip("/")
         child = str(self.declare_parameter("child_frame_id", "odom").value).lstrip("/")
-        values = {name: float(self.declare_parameter(name, 0.0).value)
-                  for name in ("x", "y", "z", "roll", "pitch", "yaw")}
-        bad = [name for name, value in values.items() if not math.isfinite(value)]
+        values = declare_flat(self, dict.fromkeys(("x", "y", "z", "roll", "pitch", "yaw"), 0.0))
+        bad = [name for name, value in values.items()
+               if isinstance(value, bool) or not isinstance(value, (int, float))
+               or not math.isfinite(value)]
         if bad or not parent or not child or parent == child:
             raise ValueError(f"bad static transform '{parent}' -> '{child}'"
-                             + (f": non-finite {', '.join(bad)}" if bad else ""))
+                             + (f": not a finite number: {', '.join(bad)}" if bad else ""))
+        values = {name: float(value) for name, value in values.items()}  # ints allowed
         t = TransformStamped()
         t.header.stamp = self.get_clock().now().to_msg()
         t.header.frame_id, t.child_frame_id = parent, child

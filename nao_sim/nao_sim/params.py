@@ -6,6 +6,7 @@ The node declares the same dotted names as ROS parameters (``depth.width``,
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 MODES = ("lockstep", "realtime", "fast")
@@ -78,9 +79,12 @@ class SimParams:
     def validate(self) -> None:
         if self.mode not in MODES:
             raise ValueError(f"mode must be one of {MODES}, got '{self.mode}'")
+        if not (math.isfinite(self.timestep) and self.timestep > 0):
+            raise ValueError(f"timestep must be a positive number of seconds, got {self.timestep}")
         substeps = self.control_period / self.timestep
-        if self.timestep <= 0 or abs(substeps - round(substeps)) > 1e-9 or substeps < 1:
-            raise ValueError("control_period must be a positive multiple of timestep")
+        if not math.isfinite(substeps) or abs(substeps - round(substeps)) > 1e-9 or substeps < 1:
+            raise ValueError("control_period must be a positive multiple of timestep, got "
+                             f"{self.control_period}")
 
     @property
     def substeps(self) -> int:

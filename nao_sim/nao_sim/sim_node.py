@@ -6,7 +6,7 @@ Publishes per control tick k (stamped with sim time k * control_period), in this
 ``camera_info`` (made only while someone subscribes) and ``/sim/status``. Depth frames are ray
 cast by a worker thread on a copy of their tick's state and published when done, a few ticks
 later in wall time (stamped with their tick, identical to frames cast in line). Subscribes
-``/joint_commands``; serves ``/sim/reset``. Spun by :func:`nao_sim.lean_spin_node.spin_lean`
+``/joint_commands``; serves ``/sim/reset``. Spun by :func:`nao_common.lean_spin_node.spin_lean`
 (the lockstep loop's per-tick overhead in rclpy's executor was larger than the physics).
 
 Modes (parameter ``mode``):
@@ -21,7 +21,9 @@ Modes (parameter ``mode``):
 - ``realtime``: a wall-clock timer steps every ``control_period``; the newest command is used,
   a tick without a new command counts as a deadline miss (the last targets are held).
 - ``fast``: like realtime, without pacing.
-Sim time never runs backwards: ``/sim/reset`` restarts the world at the current tick.
+Sim time never runs backwards: ``/sim/reset`` restarts the world ``RESET_GAP`` s of sim time
+after the current tick, so controllers see a tick gap of more than a second and start over
+(the walking and stand controllers do). A request's ``seed`` 0 keeps the ``seed`` parameter.
 """
 
 from __future__ import annotations
@@ -40,6 +42,8 @@ import numpy as np
 import rclpy
 from builtin_interfaces.msg import Time
 from nav_msgs.msg import Odometry
+from rclpy.clock import Clock as RosClock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -47,6 +51,7 @@ from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, PointCloud2
 
 from nao_common.dataclass_params import from_flat, to_flat
 from nao_common.lean_spin_node import spin_lean, until_shutdown
+from nao_common.ros_params import declare_flat
 from nao_description.joints import JOINT_NAMES
 from nao_msgs.msg import FootPressure, JointCommand, SimStatus
 from nao_msgs.srv import ResetSimulation
@@ -58,6 +63,9 @@ from nao_sim.simulation import NaoSimulation
 # A reliable writer keeps the last 100 samples (1 s of ticks) for readers that fall behind,
 # e.g. a bag recorder starved of CPU for a moment; a depth of 10 lost samples then.
 SENSOR_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+# Sim time skipped by a reset [s]: more than the one-second tick gap at which the controllers
+# (nao_walking.walking_node, nao_sim.stand_controller_node) restart from the measured state.
+RESET_GAP = 2.0
 COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 ERROR_THROTTLE = 1.0  # s of wall time between two logged command errors
 DEPTH_WORKER_NICENESS = 10  # added to the depth thread's nice value (lower CPU priority)
@@ -67,9 +75,7 @@ class SimNode(Node):
     def __init__(self) -> None:
         super().__init__("sim")
         defaults = to_flat(SimParams())
-        for name, value in defaults.items():
-            self.declare_parameter(name, value)
-        flat = {name: self.get_parameter(name).value for name in defaults}
+        flat = declare_flat(self, defaults)
         self.params = from_flat(SimParams, flat)
         self.sim = NaoSimulation(self.params)
 
@@ -109,11 +115,14 @@ class SimNode(Node):
         mode = self.params.mode
         self._waiting = mode == "lockstep"
         self._subscribers_since: float | None = None
+        # wall-clock timers: the simulator makes sim time, it must not wait for it (with
+        # use_sim_time true, timers on the ROS clock would wait for a /clock that never comes)
+        wall = RosClock(clock_type=ClockType.STEADY_TIME)
         if mode == "lockstep":
-            self.create_timer(0.05, self.resend_if_stalled)
+            self.create_timer(0.05, self.resend_if_stalled, clock=wall)
         else:
             self.create_timer(self.params.control_period if mode == "realtime" else 0.0,
-                              self.free_running_tick)
+                              self.free_running_tick, clock=wall)
         self.publish_tick()
         self.get_logger().info(
             f"simulating world '{self.sim.world.name}' in {mode} mode "
@@ -299,11 +308,17 @@ class SimNode(Node):
                 return response
             yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
             pose = (p.x, p.y, yaw)
+        gap = round(RESET_GAP / self.params.control_period)
         try:
             self.sim.reset(world=request.world or None, keyframe=request.keyframe or None,
-                           base_pose=pose, seed=request.seed, start_tick=self.sim.tick)
+                           base_pose=pose, seed=request.seed or None,
+                           start_tick=self.sim.tick + gap)
         except (ValueError, OSError) as error:
             response.success, response.message = False, str(error)
+            return response
+        except Exception as error:  # noqa: BLE001 - a request must never kill the simulator
+            self.get_logger().error(f"reset failed unexpectedly: {error!r}")
+            response.success, response.message = False, f"reset failed: {error!r}"
             return response
         self.renderer = None
         self.publish_tick()

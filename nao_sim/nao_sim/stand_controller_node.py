@@ -1,6 +1,6 @@
 """Stand controller: answers every ``/joint_states`` with the ``JointCommand`` for that tick,
 blending to the ``stand`` keyframe and holding it (works in the simulator's lockstep mode; spun
-by :func:`nao_sim.lean_spin_node.spin_lean`, which halves its CPU time per tick).
+by :func:`nao_common.lean_spin_node.spin_lean`, which halves its CPU time per tick).
 
 The tick of a sensor message is its stamp divided by ``control_period``; a jump back in time
 or a tick gap larger than one second (a ``/sim/reset``) restarts the blend from the measured
@@ -19,6 +19,7 @@ from sensor_msgs.msg import JointState
 
 from nao_common.dataclass_params import from_flat, to_flat
 from nao_common.lean_spin_node import spin_lean, until_shutdown
+from nao_common.ros_params import declare_flat
 from nao_description.joints import ACTUATED_JOINT_NAMES
 from nao_msgs.msg import JointCommand
 from nao_sim.conversions import ns_from_stamp
@@ -31,9 +32,7 @@ class StandController(Node):
     def __init__(self) -> None:
         super().__init__("stand_controller")
         defaults = to_flat(PostureParams()) | {"control_period": 0.01}
-        for name, value in defaults.items():
-            self.declare_parameter(name, value)
-        flat = {name: self.get_parameter(name).value for name in defaults}
+        flat = declare_flat(self, defaults)
         self.period_ns = round(float(flat.pop("control_period")) * 1e9)
         self.params = from_flat(PostureParams, flat)
         self.posture = PostureInterpolator(self.params)

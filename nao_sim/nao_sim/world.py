@@ -118,6 +118,19 @@ def _floats(value: Any, count: int | tuple[int, ...], what: str) -> tuple[float,
     return numbers
 
 
+def _spawn(value: Any, what: str) -> tuple[float, float, float]:
+    """The spawn pose (x [m], y [m], yaw [rad]) of a ``{x, y, yaw}`` mapping (keys optional)."""
+    if value is None:
+        value = {}
+    if not isinstance(value, dict):
+        raise WorldError(f"{what} must be a mapping with x, y, yaw")
+    unknown = set(value) - {"x", "y", "yaw"}
+    if unknown:
+        raise WorldError(f"{what}: unknown keys {sorted(unknown)}")
+    x, y, yaw = (value.get(k, 0.0) for k in ("x", "y", "yaw"))
+    return _floats([x, y, yaw], 3, what)  # type: ignore[return-value]
+
+
 def parse_world(data: Any, source: str = "<world>") -> World:
     """Validate a world mapping (as read from YAML)."""
     if not isinstance(data, dict) or "name" not in data:
@@ -125,9 +138,7 @@ def parse_world(data: Any, source: str = "<world>") -> World:
     unknown = set(data) - {"name", "description", "spawn", "geoms"}
     if unknown:
         raise WorldError(f"{source}: unknown keys {sorted(unknown)}")
-    spawn = data.get("spawn") or {}
-    spawn_pose = (float(spawn.get("x", 0.0)), float(spawn.get("y", 0.0)),
-                  float(spawn.get("yaw", 0.0)))
+    spawn_pose = _spawn(data.get("spawn"), f"{source}: spawn")
     geoms = []
     for index, item in enumerate(data.get("geoms") or []):
         what = f"{source}: geom {index}"
@@ -145,7 +156,7 @@ def parse_world(data: Any, source: str = "<world>") -> World:
         geoms.append(Geom(
             name=str(item.get("name", f"geom_{index}")), type=kind,
             pos=_floats(item.get("pos"), 3, f"{what} pos"), size=size,
-            yaw=float(item.get("yaw", 0.0)),
+            yaw=_floats([item.get("yaw", 0.0)], 1, f"{what} yaw")[0],
             rgba=_floats(item.get("rgba", DEFAULT_RGBA), 4, f"{what} rgba")))
     names = [g.name for g in geoms]
     if len(set(names)) != len(names):

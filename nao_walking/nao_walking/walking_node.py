@@ -36,6 +36,7 @@ from sensor_msgs.msg import Imu, JointState
 
 from nao_common.dataclass_params import from_flat, to_flat
 from nao_common.lean_spin_node import until_shutdown
+from nao_common.ros_params import declare_flat
 from nao_common.tf_tree import TransformTree, apply_planar, matrix
 from nao_msgs.action import ExecuteFootsteps
 from nao_msgs.msg import FootPressure, JointCommand, WalkingState
@@ -56,9 +57,7 @@ class WalkingNode(Node):
         super().__init__("walking")
         defaults = to_flat(WalkParams()) | {"odom_frame": "odom", "base_frame": "base_link",
                                             "feedback_period": 0.1}
-        for name, value in defaults.items():
-            self.declare_parameter(name, value)
-        flat = {name: self.get_parameter(name).value for name in defaults}
+        flat = declare_flat(self, defaults)
         self.odom_frame = str(flat.pop("odom_frame"))
         self.base_frame = str(flat.pop("base_frame"))
         self.feedback_period = float(flat.pop("feedback_period"))
@@ -125,6 +124,7 @@ class WalkingNode(Node):
                     self.get_logger().warn(f"tick jumped to {tick}: restarting the walk")
                     self._abort_goal("the simulation was reset")
                     self.controller = WalkController(self.params)
+                    self._last_cmd_vel = None
                 self.controller.start(sensors)
             self._check_cmd_vel_timeout(sensors.time)
             out = self.controller.tick(sensors)

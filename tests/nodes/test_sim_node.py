@@ -21,8 +21,8 @@ from nao_msgs.srv import ResetSimulation
 QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 
-def write_system(tmp_path, sim_params: dict, stand: bool = True):
-    nodes = [{"name": "sim", "module": "nao_sim.sim_node", "use_sim_time": False,
+def write_system(tmp_path, sim_params: dict, stand: bool = True, sim_time: bool = False):
+    nodes = [{"name": "sim", "module": "nao_sim.sim_node", "use_sim_time": sim_time,
               "parameters": [sim_params], "ready": {"topic": "/sim/status"}, "required": True}]
     if stand:
         nodes.append({"name": "stand_controller", "module": "nao_sim.stand_controller_node",
@@ -102,6 +102,11 @@ def test_reset_switches_world_and_pose(ros_node, tmp_path):
         assert response.success, response.message
         bad = call(world="moon")
         assert not bad.success and "unknown world 'moon'" in bad.message
+        malformed = tmp_path / "malformed.yaml"
+        malformed.write_text("name: malformed\nspawn: [1, 2]\n")
+        bad = call(world=str(malformed))
+        assert not bad.success and "spawn must be a mapping" in bad.message
+        tick_before = statuses[-1].tick
         pose = ResetSimulation.Request().pose
         pose.position.x, pose.position.y = 0.2, 0.2
         pose.orientation.w, pose.orientation.z = math.cos(0.15), math.sin(0.15)
@@ -116,7 +121,17 @@ def test_reset_switches_world_and_pose(ros_node, tmp_path):
         tick_after_reset = statuses[-1].tick
         p = truths[-1].pose.pose.position
         assert (p.x, p.y) == pytest.approx((0.2, 0.2), abs=0.01)
-        assert tick_after_reset > 0  # sim time continued, it did not jump back
+        # sim time skipped ahead by 2 s (controllers restart at such a gap), it did not jump back
+        assert tick_after_reset >= tick_before + 200
+
+
+def test_sim_with_use_sim_time_still_runs(ros_node, tmp_path):
+    """The simulator makes /clock; given use_sim_time it must not wait for it."""
+    statuses: list[SimStatus] = []
+    ros_node.create_subscription(SimStatus, "/sim/status", statuses.append, 10)
+    with write_system(tmp_path, {"mode": "lockstep", "depth.rate": 0.0}, sim_time=True):
+        assert ros_node.spin_until(lambda: statuses and statuses[-1].tick >= 100, 60.0), (
+            f"lockstep stalled at tick {statuses[-1].tick if statuses else None}")
 
 
 def test_fuzzed_commands_do_not_hurt_the_node(ros_node, tmp_path):

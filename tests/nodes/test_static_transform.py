@@ -54,7 +54,8 @@ def wait_for_line(process: subprocess.Popen[str], text: str, timeout: float) -> 
 
 
 def test_late_subscriber_gets_the_static_transform(ros_node, tmp_path):
-    node = start(tmp_path, "frame_id:=map", "child_frame_id:=odom", "x:=1.0", "y:=3.0",
+    # x given as an int: float parameters take ints (declared with dynamic typing)
+    node = start(tmp_path, "frame_id:=map", "child_frame_id:=odom", "x:=1", "y:=3.0",
                  "yaw:=1.5707963")
     try:
         # subscribe only after the transform was published (the node logs it): a late joiner
@@ -73,13 +74,17 @@ def test_late_subscriber_gets_the_static_transform(ros_node, tmp_path):
     assert node.returncode == 0 and "Traceback" not in out
 
 
-def test_bad_parameters_give_one_error_line(tmp_path):
-    node = start(tmp_path, "frame_id:=map", "child_frame_id:=map")
+@pytest.mark.parametrize("params, error", [
+    (("frame_id:=map", "child_frame_id:=map"), "bad static transform 'map' -> 'map'"),
+    (("yaw:=left",), "bad static transform 'map' -> 'odom': not a finite number: yaw"),
+])
+def test_bad_parameters_give_one_error_line(tmp_path, params, error):
+    node = start(tmp_path, *params)
     try:
         out, _ = node.communicate(timeout=30)
     finally:
         if node.poll() is None:
             stop(node)
     assert node.returncode == 2
-    assert "static_transform_publisher: error: bad static transform 'map' -> 'map'" in out
+    assert f"static_transform_publisher: error: {error}" in out
     assert "Traceback" not in out

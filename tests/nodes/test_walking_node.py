@@ -35,12 +35,13 @@ def wait_until(condition, timeout: float) -> bool:
     return bool(condition())
 
 
-def system(tmp_path):
+def system(tmp_path, walking: dict | None = None):
+    """The simulator and the walking node; ``walking``: inline parameters for the latter."""
     nodes = [{"name": "sim", "module": "nao_sim.sim_node", "use_sim_time": False,
               "parameters": [{"mode": "lockstep", "depth.rate": 0.0}],
               "ready": {"topic": "/sim/status"}, "required": True},
              {"name": "walking", "module": "nao_walking.walking_node",
-              "parameters": ["package://nao_walking/config/walking.yaml"],
+              "parameters": ["package://nao_walking/config/walking.yaml", walking or {}],
               "ready": {"topic": "/walking/state"}, "required": True}]
     path = tmp_path / "walk.yaml"
     path.write_text(yaml.safe_dump({"name": "walk_test", "use_sim_time": True, "nodes": nodes}))
@@ -157,3 +158,62 @@ def test_cmd_vel_walks_and_bad_velocities_stop_safely(ros_node, tmp_path):
         assert all(s.phase != 4 for s in states)  # never FALLEN
     moved = end.x - start.x
     assert 0.4 < moved < 1.2, f"moved {moved:.2f} m"  # about 4 s at <= 0.30 m/s, then slowing
+
+
+def test_sim_reset_aborts_the_walk_and_the_walk_starts_over(ros_node, tmp_path):
+    from nao_msgs.srv import ResetSimulation
+
+    states: list[WalkingState] = []
+    truths: list[Odometry] = []
+    statuses: list[SimStatus] = []
+    ros_node.create_subscription(WalkingState, "/walking/state", states.append, QOS)
+    ros_node.create_subscription(Odometry, "/ground_truth/odom", truths.append, QOS)
+    ros_node.create_subscription(SimStatus, "/sim/status", statuses.append, QOS)
+    client = ActionClient(ros_node, ExecuteFootsteps, "/execute_footsteps")
+    reset = ros_node.create_client(ResetSimulation, "/sim/reset")
+    params = WalkParams()
+    left, right = nominal_feet()
+    step_time = params.gait.step_duration + params.gait.transfer_duration
+    steps = velocity_plan(left, right, VelocityCommand(0.15), 20, step_time, 0.1, params.limits)
+
+    def sim_seconds() -> float:
+        stamp = states[-1].header.stamp
+        return stamp.sec + stamp.nanosec * 1e-9
+
+    # an int for a float parameter is taken (1 rad/s, the default)
+    with system(tmp_path, {"velocity.max_turn": 1}):
+        assert wait_until(lambda: client.server_is_ready() and reset.service_is_ready()
+                          and states and truths, 60.0)
+        assert wait_until(lambda: sim_seconds() >= 2.0, 60.0)
+        feedback: list = []
+        goal_future = client.send_goal_async(ExecuteFootsteps.Goal(plan=plan_message(steps)),
+                                             feedback_callback=feedback.append)
+        assert wait_until(goal_future.done, 20.0) and goal_future.result().accepted
+        result_future = goal_future.result().get_result_async()
+        assert wait_until(lambda: feedback and feedback[-1].feedback.current_step >= 4, 60.0)
+        before = sim_seconds()
+        response_future = reset.call_async(ResetSimulation.Request())
+        assert wait_until(response_future.done, 20.0)
+        assert response_future.result().success, response_future.result().message
+        # The walk in progress ends: its plan was for a robot that is no longer there.
+        assert wait_until(result_future.done, 30.0), "the walk went on after the reset"
+        result = result_future.result().result
+        assert not result.success and "reset" in result.message
+        assert result.steps_done < len(steps)
+        # The controller started over from the new state and keeps the robot standing ...
+        assert wait_until(lambda: sim_seconds() >= before + 5.0, 60.0)
+        assert sim_seconds() - before >= 2.0  # the reset skipped ahead, never back
+        assert states[-1].phase == PHASE_STANDING
+        start = truths[-1].pose.pose.position
+        assert (start.x, start.y) == pytest.approx((0.0, 0.0), abs=0.02)  # the spawn pose
+        # ... and walks a new plan.
+        short = velocity_plan(left, right, VelocityCommand(0.1), 8, step_time, 0.1,
+                              params.limits)
+        done = send(client, plan_message(short), [], 120.0)
+        assert done.success, done.message
+        finished = states[-1].header.stamp.sec + 1
+        assert wait_until(lambda: truths[-1].header.stamp.sec >= finished, 30.0)
+        end = truths[-1].pose.pose.position
+        assert wait_until(lambda: statuses, 5.0)
+        assert not any(s.fallen for s in statuses)
+    assert end.x - start.x > 0.15

@@ -16,7 +16,8 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGES = sorted(p.parent.name for p in ROOT.glob("nao_*/setup.py"))
 # Modules allowed to import rclpy: ROS adapters (nodes), the CLI and the orchestrator.
-ADAPTER_DIRS = ("nao_bringup/nao_bringup/cli", "nao_bringup/nao_bringup/orchestrator")
+ADAPTER_DIRS = ("nao_bringup/nao_bringup/cli", "nao_bringup/nao_bringup/orchestrator",
+                "nao_common/nao_common/ros_params.py")
 
 
 def is_adapter(path: Path) -> bool:

@@ -36,6 +36,7 @@ from nao_bringup.mission_course import (
     walk_params,
 )
 from nao_bringup.mission_file import (
+    SIM_NODE,
     WALKING_NODE,
     GotoStep,
     Mission,
@@ -61,7 +62,6 @@ from nao_msgs.msg import FootstepPlan, SimStatus, WalkingState
 from nao_msgs.srv import PlanFootsteps
 from tf2_msgs.msg import TFMessage
 
-SIM_NODE = "sim"
 ACTION = "/execute_footsteps"
 PLAN_SERVICE = "/plan_footsteps"
 PROGRESS_PERIOD = 2.0  # s of wall time between progress lines
@@ -154,14 +154,6 @@ class _Monitor:
         rclpy.try_shutdown(context=self.context)
 
 
-def _inline_parameter(node: NodeSpec, name: str, default):
-    value = default
-    for entry in node.parameters:
-        if isinstance(entry, dict) and name in entry:
-            value = entry[name]
-    return value
-
-
 def node_parameters(node: NodeSpec) -> dict:
     """The dotted parameters the system file gives ``node`` (params files, then inline)."""
     flat: dict = {}
@@ -221,14 +213,12 @@ def mission_system(mission: Mission, run_dir: Path, spec: SystemSpec | None = No
                    ) -> SystemSpec:
     """The mission's system file, with the world set on the simulator and a bag recorder."""
     spec = spec or load_system_file(mission.system)
-    try:
-        sim = spec.node(SIM_NODE)
-    except KeyError:
-        raise OrchestratorError(f"system '{spec.name}' has no node named '{SIM_NODE}'") from None
+    check_system(mission, spec.name, {n.name for n in spec.nodes})
+    sim = spec.node(SIM_NODE)
     overrides = {"world": mission.world}
     if mission.record:
         overrides["wait_for_subscribers"] = int(
-            _inline_parameter(sim, "wait_for_subscribers", 1)) + 1
+            node_parameters(sim).get("wait_for_subscribers", 1)) + 1
     nodes = [dataclasses.replace(n, parameters=(*n.parameters, overrides)) if n is sim else n
              for n in spec.nodes]
     if mission.record:

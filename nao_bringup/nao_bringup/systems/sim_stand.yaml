@@ -1,6 +1,6 @@
 # The NAO standing in a world: the simulator (lockstep), the state publisher (/tf), and the
 # stand controller that answers
-# every sensor tick. `nao up sim_stand` starts it; `nao mission` uses it for the default mission.
+# every sensor tick. `nao up sim_stand` starts it; `nao mission stand` runs it.
 name: sim_stand
 description: MuJoCo NAO (lockstep) + state publisher + stand controller
 use_sim_time: true

@@ -233,3 +233,12 @@ def test_goto_paths_are_drawn_in_map_with_the_obstacles(tmp_path):
     assert wall.min(axis=0) == pytest.approx((-0.025, -0.025))
     assert wall.max(axis=0) == pytest.approx((8.025, 0.025))
     assert compose(ODOM_IN_MAP, (1.0, 0.0, 0.0)) == pytest.approx((2.0, 3.0, 0.0))
+
+
+def test_a_mission_needs_the_simulator_and_fails_before_making_a_run_folder(tmp_path):
+    from nao_bringup.orchestrator.mission import run_mission
+
+    stand = parse_mission({"name": "s", "system": "demo", "steps": [{"stand": 1}]})
+    with pytest.raises(MissionError, match="system 'demo' has no node named 'sim'"):
+        run_mission(stand, runs_root=tmp_path / "runs")
+    assert not (tmp_path / "runs").exists() or not any((tmp_path / "runs").iterdir())

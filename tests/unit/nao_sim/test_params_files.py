@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from nao_common.dataclass_params import to_flat
 from nao_sim.params import SimParams
 
@@ -28,3 +30,15 @@ def test_shipped_params_files_match_the_dataclasses():
     stand = yaml.safe_load(config.joinpath("stand_controller.yaml").read_text())
     stand = flatten(stand["stand_controller"]["ros__parameters"])
     assert stand == to_flat(PostureParams()) | {"control_period": 0.01}
+
+
+@pytest.mark.parametrize("fields, reason", [
+    ({"mode": "slow"}, "mode must be one of"),
+    ({"timestep": 0.0}, "timestep must be a positive number"),
+    ({"timestep": float("nan")}, "timestep must be a positive number"),
+    ({"control_period": float("nan")}, "control_period must be a positive multiple"),
+    ({"control_period": 0.003}, "control_period must be a positive multiple"),
+])
+def test_bad_sim_params_are_refused_by_name(fields, reason):
+    with pytest.raises(ValueError, match=reason):
+        SimParams(**fields).validate()

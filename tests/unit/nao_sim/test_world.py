@@ -74,6 +74,14 @@ def test_occupancy_grid_marks_tall_geoms_only():
     ({"name": "w", "geoms": [{"type": "box", "pos": [0, 0], "size": [1, 1, 1]}]}, "pos"),
     ({"name": "w", "geoms": [{"type": "box", "pos": [0, 0, 0], "size": [1, -1, 1]}]}, "positive"),
     ({"name": "w", "geoms": [{"type": "box", "pos": [0, 0, "x"], "size": [1, 1, 1]}]}, "numbers"),
+    ({"name": "w", "spawn": [1, 2]}, "spawn must be a mapping"),
+    ({"name": "w", "spawn": {"x": [1]}}, "spawn must be numbers"),
+    ({"name": "w", "spawn": {"yaw": float("nan")}}, "spawn must be finite"),
+    ({"name": "w", "spawn": {"z": 1.0}}, "spawn: unknown keys"),
+    ({"name": "w", "geoms": [{"pos": [0, 0, 0], "size": [1, 1, 1], "yaw": [1]}]},
+     "geom 0 yaw must be numbers"),
+    ({"name": "w", "geoms": [{"pos": [0, 0, 0], "size": [1, 1, 1], "yaw": float("inf")}]},
+     "geom 0 yaw must be finite"),
 ])
 def test_malformed_worlds_are_rejected(bad, reason):
     with pytest.raises(WorldError, match=reason):
@@ -83,3 +91,8 @@ def test_malformed_worlds_are_rejected(bad, reason):
 def test_unknown_world_name():
     with pytest.raises(WorldError, match="unknown world 'moon'"):
         load_world("moon")
+
+
+def test_spawn_keys_are_optional():
+    assert parse_world({"name": "w", "spawn": {"y": 0.5}}).spawn == (0.0, 0.5, 0.0)
+    assert parse_world({"name": "w"}).spawn == (0.0, 0.0, 0.0)
