@@ -47,9 +47,12 @@ def map_source(msg: OccupancyGrid | HeightMap) -> MapSource:
                          f"{info.height}")
     if not info.resolution > 0 or not math.isfinite(info.resolution):
         raise ValueError(f"map resolution must be positive, got {info.resolution}")
+    origin = _origin(info)
+    if not all(math.isfinite(v) for v in origin):
+        raise ValueError(f"map origin (x, y, yaw) must be finite, got {origin}")
     dtype = np.float32 if isinstance(msg, HeightMap) else np.int8
     data = np.asarray(msg.data, dtype).reshape(info.height, info.width)
-    return MapSource(data, float(info.resolution), _origin(info))
+    return MapSource(data, float(info.resolution), origin)
 
 
 def footstep_msg(step: FootPose, swing_height: float = 0.0) -> Footstep:

@@ -82,6 +82,10 @@ class ReachabilityParams:
     theta_min: float = -0.15  # rad (negative: toes turn inwards; StepLimits.max_turn_in 0.15)
     theta_max: float = 0.5  # rad (NAOqi clips at 0.5; StepLimits.max_turn_out 0.7)
     foot_clearance: float = 0.01  # m of gap between the two soles (StepLimits: 0.008)
+    # how far the start feet may lie outside the step range (one foot relative to the other,
+    # either way) and still be a stance to plan from: measured feet are not lattice steps
+    start_tolerance: float = 0.03  # m beyond the polygon
+    start_yaw_tolerance: float = 0.2  # rad beyond [theta_min, theta_max]
 
 
 @dataclass
@@ -131,8 +135,9 @@ class SearchParams:
     epsilon_decrement: float = 0.1
     epsilon_factor: float = 0.5
     max_expansions: int = 2000000  # hard cap per request
-    # A* and weighted A* on 2D maps with the euclidean, euclidean_step or geodesic heuristic
-    # run in the compiled core (nao_footstep_planner.compiled_search); False: the Python core
+    # every planner (A*, weighted A*, ARA*) on 2D maps with the euclidean, euclidean_step,
+    # geodesic or dijkstra heuristic runs in the compiled core (compiled_search), unless the
+    # request records its expanded states; height maps and rtr: the Python core (search.py)
     compiled: bool = True
     dijkstra_resolution: float = 0.05  # m, grid of the 2D Dijkstra heuristic
     # extra cost factor of the Dijkstra heuristic's path through passages narrower than the

@@ -31,7 +31,7 @@ from nao_footstep_planner.heuristics import Heuristic, coarse_graph, make_heuris
 from nao_footstep_planner.lattice import Lattice
 from nao_footstep_planner.params import HEURISTICS, PLANNERS, PlannerParams
 from nao_footstep_planner.search import GOAL, SearchResult, anytime_search, gc_paused
-from nao_footstep_planner.terrain import MapSource, Terrain2D, TerrainHeight
+from nao_footstep_planner.terrain import PAD, MapSource, Terrain2D, TerrainHeight
 
 Pose = tuple[float, float, float]
 COMPILED_HEURISTICS = ("euclidean", "euclidean_step", "geodesic", "dijkstra")
@@ -299,7 +299,8 @@ class FootstepPlanner:
         precompile.precompile()  # the numba kernels: loaded from their cache, or compiled
         geodesic.centre_bound(self.lattice, self.params.collision.margin)
         probe = FootstepChecker(Terrain2D(MapSource(np.zeros((1, 1), np.int8), 1.0),
-                                          self.lattice.cell), self.lattice, self.params)
+                                          self.lattice.cell, pad=self.pad), self.lattice,
+                                self.params)
         adaptive = self.params.actions.adaptive
         with gc_paused():
             for table in self.lattice.tables():
@@ -309,11 +310,20 @@ class FootstepPlanner:
         for kind in self.terrains:
             self._prepare_map(kind)
 
+    @property
+    def pad(self) -> int:
+        """Cells of blocked border the maps get: enough for a sole grown by the collision
+        margin, and for the sweep of the longest step, at the map's edge (at least ``PAD``)."""
+        corners = self.lattice.reach.shape.corners((0.0, 0.0, 0.0), LEFT)
+        radius = float(np.max(np.hypot(corners[:, 0], corners[:, 1])))
+        reach = radius + self.lattice.reach.max_reach + self.params.collision.margin
+        return max(PAD, math.ceil(reach / self.lattice.cell) + 2)
+
     def set_occupancy_grid(self, source: MapSource) -> None:
         """Use a new occupancy grid (values -1, 0..100) for 2D planning."""
         cp = self.params.collision
         terrain = Terrain2D(source, self.lattice.cell, cp.occupied_threshold,
-                            cp.unknown_is_obstacle)
+                            cp.unknown_is_obstacle, self.pad)
         self.terrains["2d"] = terrain
         self.checkers["2d"] = FootstepChecker(terrain, self.lattice, self.params)
         self.expanders["2d"] = Expander(self.checkers["2d"])
@@ -322,7 +332,7 @@ class FootstepPlanner:
     def set_height_map(self, source: MapSource) -> None:
         """Use a new height map (heights [m], NaN unknown) for height-map planning."""
         terrain = TerrainHeight(source, self.lattice.cell,
-                                self.params.collision.unknown_is_obstacle)
+                                self.params.collision.unknown_is_obstacle, self.pad)
         self.terrains["height_map"] = terrain
         self.checkers["height_map"] = FootstepChecker(terrain, self.lattice, self.params)
         self.expanders["height_map"] = Expander(self.checkers["height_map"])
@@ -421,6 +431,7 @@ class FootstepPlanner:
                                 shape.corners(starts[RIGHT], RIGHT)[None], 0.0)[0]:
             raise RequestError("start soles overlap: give start_left/start_right (sole poses) "
                                "or set use_current_feet")
+        self._check_start_stance(starts)
         start_z = {side: self._foot_height(checker, f"start {SIDE_NAMES[side]} foot", pose, side)
                    for side, pose in starts.items()}
         goal_z = {side: self._foot_height(checker, f"goal {SIDE_NAMES[side]} foot", pose, side)
@@ -436,6 +447,23 @@ class FootstepPlanner:
         settings = {"planner": planner, "epsilon": eps0, "time_limit": limit,
                     "heuristic": heuristic_name, "terrain": kind}
         return problem, settings
+
+    def _check_start_stance(self, starts: dict[int, Pose]) -> None:
+        """The start feet must be a stance the robot stands in: one foot within the step range
+        of the other (either way), up to ``reachability.start_tolerance`` m and
+        ``start_yaw_tolerance`` rad; otherwise the first step would be a leap."""
+        rp, reach = self.params.reachability, self.lattice.reach
+        excess = {side: reach.excess(relative_pose(starts[1 - side], starts[side]), side)
+                  for side in (LEFT, RIGHT)}
+        if any(d <= rp.start_tolerance and t <= rp.start_yaw_tolerance
+               for d, t in excess.values()):
+            return
+        dx, dy, dt = relative_pose(starts[RIGHT], starts[LEFT])
+        d, t = min(excess.values())
+        raise RequestError(
+            f"start feet are not a stance: the left sole is at ({dx:.3f}, {dy:.3f}, {dt:.2f}) "
+            f"from the right one, {d:.3f} m / {t:.2f} rad outside the step range (tolerance "
+            f"{rp.start_tolerance:g} m / {rp.start_yaw_tolerance:g} rad)")
 
     def _dijkstra_settings(self) -> dict:
         """The dijkstra heuristic's 2D grid: ``dijkstra_resolution``, the sole origin's
@@ -468,9 +496,11 @@ class FootstepPlanner:
             if reason == "outside the map":
                 gx0, gy0, gx1, gy1 = checker.terrain.map_bounds()
                 corners = [checker.terrain.to_map((gx, gy, 0.0)) for gx, gy in
-                           ((gx0, gy0), (gx1, gy1))]
-                bounds = (f" [{corners[0][0]:.2f}, {corners[1][0]:.2f}] x "
-                          f"[{corners[0][1]:.2f}, {corners[1][1]:.2f}]")
+                           ((gx0, gy0), (gx1, gy0), (gx0, gy1), (gx1, gy1))]
+                xs, ys = [c[0] for c in corners], [c[1] for c in corners]
+                bounds = (f" [{min(xs):.2f}, {max(xs):.2f}] x [{min(ys):.2f}, {max(ys):.2f}]"
+                          + (" (a rotated map: its bounding box)" if checker.terrain.origin[2]
+                             else ""))
             raise RequestError(f"{what} at ({x:.3f}, {y:.3f}) is {reason}{bounds}")
         return z
 

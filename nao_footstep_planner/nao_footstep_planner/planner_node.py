@@ -9,8 +9,11 @@
 - Subscribes ``/map`` (nav_msgs/OccupancyGrid) and ``/height_map`` (nao_msgs/HeightMap),
   reliable + transient local.
 
-Parameters: the dotted names of ``nao_footstep_planner.params.PlannerParams`` plus
-``publish_expanded`` (bool) and ``warm_up`` (bool: build every step table at start-up).
+Parameters: the dotted names of ``nao_footstep_planner.params.PlannerParams`` (but ``local.*``:
+the aborting A* local planner is a library API, :class:`~nao_footstep_planner.local_planner.
+LocalPlanner`, that no service of this node runs) plus ``publish_expanded`` (bool: also publish
+the expanded states; such requests run in the Python search core, 5-10 times slower than the
+compiled one) and ``warm_up`` (bool: build every step table at start-up).
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from visualization_msgs.msg import MarkerArray
 
 from nao_common.dataclass_params import from_flat, to_flat
 from nao_common.lean_spin_node import spin_waking, until_shutdown
+from nao_common.ros_params import declare_flat
 from nao_common.tf_tree import TransformTree, matrix, planar_pose
 from nao_footstep_planner.conversions import map_source, markers_msg, plan_msg, pose_2d
 from nao_footstep_planner.params import PlannerParams
@@ -43,12 +47,12 @@ TF_STATIC_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
 class PlannerNode(Node):
     def __init__(self) -> None:
         super().__init__("footstep_planner")
-        defaults = to_flat(PlannerParams())
-        for name, value in defaults.items():
-            self.declare_parameter(name, value)
+        defaults = {name: value for name, value in to_flat(PlannerParams()).items()
+                    if not name.startswith("local.")}  # no service runs the local planner
+        flat = declare_flat(self, defaults)
         self.publish_expanded = self.declare_parameter("publish_expanded", False).value
         warm_up = self.declare_parameter("warm_up", True).value
-        params = from_flat(PlannerParams, {n: self.get_parameter(n).value for n in defaults})
+        params = from_flat(PlannerParams, flat)
         self.planner = FootstepPlanner(params)
         if warm_up:
             self.planner.warm_up()

@@ -80,5 +80,14 @@ class Reachability:
             return False
         return bool(self.feasible(step[0], step[1], step[2], swing_side)[0])
 
+    def excess(self, step: tuple[float, float, float], swing_side: int) -> tuple[float, float]:
+        """How far a step (dx, dy, dθ) of the ``swing_side`` foot lies outside the step range:
+        (metres outside the polygon, radians outside [theta_min, theta_max]); (0, 0) inside."""
+        sign = side_sign(swing_side)
+        point = np.array([[step[0], sign * step[1]]])
+        outside = max(0.0, -float(convex_signed_distances(self.polygon, point)[0]))
+        t = sign * step[2]
+        return outside, max(0.0, self.theta_min - t, t - self.theta_max)
+
     def step_cost(self, step: tuple[float, float, float], step_cost: float) -> float:
         return math.hypot(step[0], step[1]) + step_cost

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-PAD = 48  # cells of blocked border around the map (more than any footprint or sweep reach)
+PAD = 48  # cells of blocked border around the map, at least (the planner asks for more when
+# a sole grown by its margin, or a sweep, could reach further: FootstepPlanner.pad)
 
 
 @dataclass(frozen=True)
@@ -32,16 +33,16 @@ class MapSource:
 class PlanningGrid:
     """Geometry shared by both terrain kinds."""
 
-    def __init__(self, source: MapSource, cell: float) -> None:
+    def __init__(self, source: MapSource, cell: float, pad: int = PAD) -> None:
         self.cell = cell
-        self.pad = PAD
+        self.pad = pad
         self.origin = source.origin
         self.resolution = source.resolution
         rows, cols = source.data.shape
         self.size = (cols * source.resolution, rows * source.resolution)  # m (x, y)
         self.cols = int(math.ceil(self.size[0] / cell - 1e-9))
         self.rows = int(math.ceil(self.size[1] / cell - 1e-9))
-        self.shape = (self.rows + 2 * PAD, self.cols + 2 * PAD)
+        self.shape = (self.rows + 2 * pad, self.cols + 2 * pad)
         self._cos, self._sin = math.cos(source.origin[2]), math.sin(source.origin[2])
         self.cache: dict = {}  # per-map results of other modules (e.g. the heuristic's graph)
 
@@ -77,14 +78,33 @@ class PlanningGrid:
         return 0.0, 0.0, self.size[0], self.size[1]
 
     def _resample(self, data: np.ndarray, fill) -> np.ndarray:
-        """Nearest-cell resampling of ``data`` onto the padded lattice, ``fill`` outside."""
+        """Conservative resampling of ``data`` onto the padded lattice, ``fill`` outside: each
+        lattice cell takes the maximum over the map cells it overlaps (blocked if any of them
+        is, the highest height), so an obstacle thinner than a lattice cell on a finer map is
+        kept, not sampled away. On a map whose cells are a whole multiple of the lattice's
+        this is the map cell under the lattice cell's centre."""
         out = np.full(self.shape, fill, dtype=data.dtype)
-        xs = (np.arange(self.cols) + 0.5) * self.cell
-        ys = (np.arange(self.rows) + 0.5) * self.cell
-        cols = np.minimum((xs / self.resolution).astype(int), data.shape[1] - 1)
-        rows = np.minimum((ys / self.resolution).astype(int), data.shape[0] - 1)
-        out[PAD:PAD + self.rows, PAD:PAD + self.cols] = data[np.ix_(rows, cols)]
+        col_start, col_end = self._overlaps(self.cols, data.shape[1])
+        row_start, row_end = self._overlaps(self.rows, data.shape[0])
+        inner = data[np.ix_(row_start, col_start)]
+        for dr in range(int(np.max(row_end - row_start))):
+            rows = np.minimum(row_start + dr, row_end - 1)
+            for dc in range(int(np.max(col_end - col_start))):
+                if dr or dc:
+                    cols = np.minimum(col_start + dc, col_end - 1)
+                    inner = np.maximum(inner, data[np.ix_(rows, cols)])
+        p = self.pad
+        out[p:p + self.rows, p:p + self.cols] = inner
         return out
+
+    def _overlaps(self, count: int, size: int) -> tuple[np.ndarray, np.ndarray]:
+        """[start, end) map-cell index ranges overlapped by lattice cells 0..count-1 along one
+        axis of a map ``size`` cells long (1e-9 of a cell of slack for rounding)."""
+        ratio = self.cell / self.resolution
+        j = np.arange(count)
+        start = np.clip(np.floor(j * ratio + 1e-9).astype(int), 0, size - 1)
+        end = np.clip(np.ceil((j + 1) * ratio - 1e-9).astype(int), start + 1, size)
+        return start, end
 
 
 class Terrain2D(PlanningGrid):
@@ -98,8 +118,8 @@ class Terrain2D(PlanningGrid):
     kind = "2d"
 
     def __init__(self, source: MapSource, cell: float, occupied_threshold: int = 50,
-                 unknown_is_obstacle: bool = True) -> None:
-        super().__init__(source, cell)
+                 unknown_is_obstacle: bool = True, pad: int = PAD) -> None:
+        super().__init__(source, cell, pad)
         values = np.asarray(source.data, np.int16)
         blocked = values >= occupied_threshold
         if unknown_is_obstacle:
@@ -114,8 +134,9 @@ class TerrainHeight(PlanningGrid):
 
     kind = "height_map"
 
-    def __init__(self, source: MapSource, cell: float, unknown_is_obstacle: bool = True) -> None:
-        super().__init__(source, cell)
+    def __init__(self, source: MapSource, cell: float, unknown_is_obstacle: bool = True,
+                 pad: int = PAD) -> None:
+        super().__init__(source, cell, pad)
         heights = np.asarray(source.data, np.float64)
         unknown = ~np.isfinite(heights)
         self.unknown = self._resample(unknown, True)

@@ -87,7 +87,7 @@ def resolve_path(name: str | Path) -> Path:
     package, _, relative = text[len("package://"):].partition("/")
     try:
         return Path(str(files(package).joinpath(relative)))
-    except (ModuleNotFoundError, ValueError):
+    except (ModuleNotFoundError, ValueError, TypeError):  # TypeError: a module, not a package
         raise MapFileError(f"cannot resolve '{text}': no Python package '{package}'") from None
 
 
@@ -97,6 +97,9 @@ def _read_yaml(path: Path) -> dict[str, Any]:
         data = yaml.safe_load(path.read_text())
     except OSError as error:
         raise MapFileError(f"cannot read map file '{path}': {error.strerror or error}") from None
+    except UnicodeDecodeError:
+        raise MapFileError(f"'{path}' is not a text (YAML) file; give the map's YAML, not "
+                           "its image") from None
     except yaml.YAMLError as error:
         raise MapFileError(f"'{path}' is not valid YAML: {error}") from None
     if not isinstance(data, dict):

@@ -35,3 +35,14 @@ def test_latched_map_and_clean_sigterm(ros_node, tmp_path):
             server.communicate(timeout=10)
     assert server.returncode == 0, out
     assert "Traceback" not in out
+
+
+def test_an_unloadable_map_file_ends_the_node_with_one_error_line(tmp_path):
+    image = "package://nao_mapping/maps/office.png"  # the image, not the map's YAML
+    server = subprocess.run(
+        [sys.executable, "-m", "nao_mapping.map_server_node", "--ros-args", "-p",
+         f"yaml_filename:={image}"], cwd=tmp_path, capture_output=True, text=True, timeout=60)
+    out = server.stdout + server.stderr
+    assert server.returncode == 1, out
+    assert "map_server: error:" in out and "is not a text (YAML) file" in out
+    assert "Traceback" not in out

@@ -1,4 +1,4 @@
-"""Reachability map and lattice tables, the inverse height map of a step, and the TF tree."""
+"""Reachability map and lattice tables, and the inverse height map of a step."""
 
 from __future__ import annotations
 

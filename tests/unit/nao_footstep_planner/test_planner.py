@@ -207,3 +207,64 @@ def test_rotated_map_origin(plan_checker):
     goal = at(1.6, 0.75)
     assert math.hypot(centre[0] - goal[0], centre[1] - goal[1]) < 1e-6
     assert abs(math.remainder(last[0].theta - yaw, 2 * math.pi)) < 1e-6
+
+
+def test_a_wall_thinner_than_a_lattice_cell_on_a_finer_map_is_kept():
+    """A 5 mm map with a one-cell (5 mm) wall across it: the 1 cm lattice must not sample it
+    away (each lattice cell is blocked if any map cell under it is)."""
+    grid = np.zeros((400, 600), np.int8)  # 3 x 2 m at 5 mm
+    grid[:, 300] = 100  # x in [1.5, 1.505]
+    planner = FootstepPlanner()
+    planner.set_occupancy_grid(MapSource(grid, 0.005))
+    result = planner.plan(PlanRequest((0.5, 1.05, 0.0), (0.5, 0.95, 0.0), (2.5, 1.0, 0.0),
+                                      planner="weighted_astar", time_limit=20.0))
+    assert not result.success and "no path" in result.message, result.message
+    grid[160:240, 300] = 0  # a 0.4 m gap: now a plan exists, and it uses the gap
+    planner.set_occupancy_grid(MapSource(grid, 0.005))
+    result = planner.plan(PlanRequest((0.5, 1.05, 0.0), (0.5, 0.95, 0.0), (2.5, 1.0, 0.0),
+                                      planner="weighted_astar", time_limit=20.0))
+    assert result.success, result.message
+    near_wall = [s for s in result.steps if abs(s.x - 1.5) < 0.1]
+    assert near_wall and all(0.8 < s.y < 1.2 for s in near_wall), near_wall
+
+
+@pytest.mark.parametrize(("start_left", "start_right"), [
+    ((0.0, 0.6, 0.0), (0.0, -0.6, 0.0)),  # feet 1.2 m apart
+    ((0.0, 0.05, 0.0), (0.0, -0.05, math.pi)),  # right foot turned around
+    ((0.3, 0.05, 0.0), (0.0, -0.05, 0.0)),  # left foot 0.3 m ahead
+])
+def test_a_start_that_is_not_a_stance_is_refused(start_left, start_right):
+    planner, _ = empty_planner()
+    result = planner.plan(PlanRequest(start_left, start_right, (1.0, 0.0, 0.0),
+                                      planner="weighted_astar"))
+    assert not result.success and "start feet are not a stance" in result.message, \
+        result.message
+
+
+def test_a_start_slightly_off_the_step_range_is_planned_from():
+    """Measured feet are not lattice steps: the left foot 0.1 m ahead (2.2 cm beyond the
+    step range's 0.08 m at that width) and turned out by 0.3 rad."""
+    planner, _ = empty_planner()
+    result = planner.plan(PlanRequest((0.1, 0.05, 0.3), (0.0, -0.05, 0.0), (1.0, 0.0, 0.0),
+                                      planner="weighted_astar"))
+    assert result.success, result.message
+
+
+def test_a_large_collision_margin_near_the_map_edge_is_a_clear_answer():
+    """The blocked border grows with the margin (it was 48 cells whatever the margin)."""
+    params = PlannerParams(collision=CollisionParams(margin=0.6))
+    planner = FootstepPlanner(params)
+    planner.set_occupancy_grid(MapSource(np.zeros((300, 300), np.int8), 0.01))
+    result = planner.plan(PlanRequest((1.5, 2.95, 0.0), (1.5, 2.85, 0.0), (1.5, 1.5, 0.0),
+                                      planner="weighted_astar"))
+    assert not result.success and "is in collision" in result.message, result.message
+
+
+def test_outside_a_rotated_map_names_its_bounding_box():
+    planner = FootstepPlanner()
+    planner.set_occupancy_grid(MapSource(np.zeros((300, 200), np.int8), 0.01,
+                                         (0.0, 0.0, math.pi / 2)))
+    result = planner.plan(PlanRequest((-1.0, 1.05, 0.0), (-1.0, 0.95, 0.0), (-1.0, 9.0, 0.0),
+                                      planner="weighted_astar"))
+    assert not result.success
+    assert "is outside the map [-3.00, 0.00] x [0.00, 2.00]" in result.message, result.message

@@ -176,3 +176,11 @@ def test_shipped_maps_are_the_exported_ground_truth(world):
     assert np.allclose(grid.info.origin, expected_grid.info.origin)
     assert np.allclose(heights.heights, expected_heights.heights, atol=6e-5)
     assert (grid.data == 100).any() and heights.heights.max() > 0.0
+
+
+def test_an_image_given_as_the_map_file_and_a_module_uri_are_clear_errors(tmp_path):
+    write_png(tmp_path / "map.png", np.zeros((2, 2), np.uint8))
+    with pytest.raises(MapFileError, match="is not a text \\(YAML\\) file"):
+        load_occupancy_map(tmp_path / "map.png")
+    with pytest.raises(MapFileError, match="no Python package 'os'"):
+        resolve_path("package://os/x.yaml")
