@@ -40,11 +40,16 @@ def from_flat(cls: type[T], flat: dict[str, Any], prefix: str = "") -> T:
         if dataclasses.is_dataclass(current):
             values[f.name] = from_flat(type(current), flat, f"{name}.")
         elif name in flat:
-            values[f.name] = _convert(name, flat[name], current)
+            values[f.name] = convert(name, flat[name], current)
     return cls(**values)
 
 
-def _convert(name: str, value: Any, default: Any) -> Any:
+def convert(name: str, value: Any, default: Any) -> Any:
+    """``value`` of parameter ``name`` as the type of ``default`` (ints taken for floats).
+
+    Raises:
+        ValueError: the value has the wrong type, naming the parameter.
+    """
     if isinstance(default, bool):
         if not isinstance(value, bool):
             raise ValueError(f"parameter '{name}' must be a bool")

@@ -3,8 +3,11 @@
 
 rclpy fixes a parameter's type to its default's, so ``x: 1`` for a float parameter would stop
 the node at start with ``InvalidParameterTypeException``. Float parameters (and lists of
-floats) are therefore declared with dynamic typing: an int arrives as an int and
-:func:`~nao_common.dataclass_params.from_flat` converts it, and rejects other types by name.
+floats) are therefore declared with dynamic typing: an int (or a list of ints) arrives as such
+and :func:`~nao_common.dataclass_params.from_flat` converts it, and rejects other types by name.
+(A list mixing ints and floats is refused by rcl itself when it reads a params file; the
+orchestrator writes system files' inline lists as floats for that reason.) The values are read
+once, at start: setting them later has no effect.
 """
 
 from __future__ import annotations

@@ -83,9 +83,11 @@ class ReachabilityParams:
     theta_max: float = 0.5  # rad (NAOqi clips at 0.5; StepLimits.max_turn_out 0.7)
     foot_clearance: float = 0.01  # m of gap between the two soles (StepLimits: 0.008)
     # how far the start feet may lie outside the step range (one foot relative to the other,
-    # either way) and still be a stance to plan from: measured feet are not lattice steps
-    start_tolerance: float = 0.03  # m beyond the polygon
-    start_yaw_tolerance: float = 0.2  # rad beyond [theta_min, theta_max]
+    # either way) and still be a stance to plan from: measured feet are not lattice steps, and
+    # a cancelled walk leaves the feet where the walk's wider limits put them (StepLimits: dx
+    # up to 0.10 m, width up to 0.20 m, turning out up to 0.7 rad), plus tracking error
+    start_tolerance: float = 0.06  # m beyond the polygon's edge lines
+    start_yaw_tolerance: float = 0.3  # rad beyond [theta_min, theta_max]
 
 
 @dataclass

@@ -463,7 +463,8 @@ class FootstepPlanner:
         raise RequestError(
             f"start feet are not a stance: the left sole is at ({dx:.3f}, {dy:.3f}, {dt:.2f}) "
             f"from the right one, {d:.3f} m / {t:.2f} rad outside the step range (tolerance "
-            f"{rp.start_tolerance:g} m / {rp.start_yaw_tolerance:g} rad)")
+            f"{rp.start_tolerance:g} m / {rp.start_yaw_tolerance:g} rad); bring the feet "
+            "together first (a closing step), or give start_left/start_right")
 
     def _dijkstra_settings(self) -> dict:
         """The dijkstra heuristic's 2D grid: ``dijkstra_resolution``, the sole origin's

@@ -82,7 +82,9 @@ class Reachability:
 
     def excess(self, step: tuple[float, float, float], swing_side: int) -> tuple[float, float]:
         """How far a step (dx, dy, dθ) of the ``swing_side`` foot lies outside the step range:
-        (metres outside the polygon, radians outside [theta_min, theta_max]); (0, 0) inside."""
+        (metres beyond the polygon's edge lines, the largest violation: at most the distance to
+        the polygon, less near its vertices; radians outside [theta_min, theta_max]); (0, 0)
+        inside."""
         sign = side_sign(swing_side)
         point = np.array([[step[0], sign * step[1]]])
         outside = max(0.0, -float(convex_signed_distances(self.polygon, point)[0]))

@@ -113,6 +113,7 @@ class SimNode(Node):
         self._last_publish_wall = time.monotonic()
 
         mode = self.params.mode
+        self._reset_tick = 0  # commands for earlier ticks are dropped quietly
         self._waiting = mode == "lockstep"
         self._subscribers_since: float | None = None
         # wall-clock timers: the simulator makes sim time, it must not wait for it (with
@@ -133,6 +134,8 @@ class SimNode(Node):
     def on_command(self, msg: JointCommand) -> None:
         if self._waiting:
             return
+        if msg.tick < self._reset_tick:
+            return  # answers a tick before the last /sim/reset, for a robot no longer there
         if self.params.mode == "lockstep" and msg.tick != self.sim.tick:
             self._report(False, f"stale command for tick {msg.tick} (now {self.sim.tick})")
             return
@@ -308,7 +311,8 @@ class SimNode(Node):
                 return response
             yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
             pose = (p.x, p.y, yaw)
-        gap = round(RESET_GAP / self.params.control_period)
+        period = self.params.control_period
+        gap = max(round(RESET_GAP / period), round(1.0 / period) + 2)  # > 1 s in any case
         try:
             self.sim.reset(world=request.world or None, keyframe=request.keyframe or None,
                            base_pose=pose, seed=request.seed or None,
@@ -321,6 +325,7 @@ class SimNode(Node):
             response.success, response.message = False, f"reset failed: {error!r}"
             return response
         self.renderer = None
+        self._reset_tick = self.sim.tick
         self.publish_tick()
         response.success = True
         response.message = f"world '{self.sim.world.name}' running from tick {self.sim.tick}"

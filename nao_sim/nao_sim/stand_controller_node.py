@@ -17,7 +17,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
-from nao_common.dataclass_params import from_flat, to_flat
+from nao_common.dataclass_params import convert, from_flat, to_flat
 from nao_common.lean_spin_node import spin_lean, until_shutdown
 from nao_common.ros_params import declare_flat
 from nao_description.joints import ACTUATED_JOINT_NAMES
@@ -33,7 +33,7 @@ class StandController(Node):
         super().__init__("stand_controller")
         defaults = to_flat(PostureParams()) | {"control_period": 0.01}
         flat = declare_flat(self, defaults)
-        self.period_ns = round(float(flat.pop("control_period")) * 1e9)
+        self.period_ns = round(convert("control_period", flat.pop("control_period"), 0.01) * 1e9)
         self.params = from_flat(PostureParams, flat)
         self.posture = PostureInterpolator(self.params)
         self.last_tick: int | None = None

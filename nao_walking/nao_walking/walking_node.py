@@ -34,7 +34,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from sensor_msgs.msg import Imu, JointState
 
-from nao_common.dataclass_params import from_flat, to_flat
+from nao_common.dataclass_params import convert, from_flat, to_flat
 from nao_common.lean_spin_node import until_shutdown
 from nao_common.ros_params import declare_flat
 from nao_common.tf_tree import TransformTree, apply_planar, matrix
@@ -60,7 +60,7 @@ class WalkingNode(Node):
         flat = declare_flat(self, defaults)
         self.odom_frame = str(flat.pop("odom_frame"))
         self.base_frame = str(flat.pop("base_frame"))
-        self.feedback_period = float(flat.pop("feedback_period"))
+        self.feedback_period = convert("feedback_period", flat.pop("feedback_period"), 0.1)
         self.params = from_flat(WalkParams, flat)
         self.controller = WalkController(self.params)
         self.period_ns = round(self.params.control_period * 1e9)

@@ -216,4 +216,6 @@ def test_sim_reset_aborts_the_walk_and_the_walk_starts_over(ros_node, tmp_path):
         end = truths[-1].pose.pose.position
         assert wait_until(lambda: statuses, 5.0)
         assert not any(s.fallen for s in statuses)
+        # the command in flight for the tick before the reset was dropped, not rejected
+        assert statuses[-1].rejected_commands == 0, statuses[-1].last_command_error
     assert end.x - start.x > 0.15

@@ -148,7 +148,8 @@ class RecorderNode(Node):
         self.get_logger().info(f"Subscribed to topic '{name}'")
 
     def _on_clock(self, msg: ClockMsg) -> None:
-        # as rclpy's time source: a /sim/reset moves the stamps back with the clock
+        # as rclpy's time source: the stamps follow /clock, also if it jumps (a /sim/reset
+        # skips ahead; a replayed or restarted clock may go back)
         self._sim_time_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
 
     def _on_message(self, topic: str, data: bytes) -> None:

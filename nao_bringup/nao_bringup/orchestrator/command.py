@@ -62,8 +62,20 @@ def resolve_executable(package: str, executable: str) -> list[str]:
 
 
 def params_file_text(parameters: Mapping[str, object]) -> str:
-    """ROS params-file YAML for inline parameters, applying to every node of the process."""
-    return yaml.safe_dump({"/**": {"ros__parameters": dict(parameters)}}, sort_keys=False)
+    """ROS params-file YAML for inline parameters, applying to every node of the process.
+
+    A list mixing ints and floats (``[0.5, 1]``) is written as floats: rcl refuses mixed
+    sequences when it parses the file, which would stop the node before it starts."""
+    def uniform(value: object) -> object:
+        if isinstance(value, dict):
+            return {k: uniform(v) for k, v in value.items()}
+        if isinstance(value, list):
+            numbers = [v for v in value if isinstance(v, (int, float)) and not isinstance(v, bool)]
+            if len(numbers) == len(value) and any(isinstance(v, float) for v in numbers):
+                return [float(v) for v in value]
+        return value
+    return yaml.safe_dump({"/**": {"ros__parameters": uniform(dict(parameters))}},
+                          sort_keys=False)
 
 
 def ros_arguments(node: NodeSpec, params_files: list[Path], use_sim_time: bool | None) -> list[str]:

@@ -13,6 +13,7 @@ from nao_bringup.orchestrator.command import (
     CommandError,
     build_argv,
     build_env,
+    params_file_text,
     resolve_executable,
 )
 from nao_bringup.orchestrator.respawn import Backoff
@@ -120,3 +121,15 @@ def test_backoff_doubles_up_to_the_cap_and_resets_after_a_stable_run():
 def test_zero_initial_delay_stays_zero_until_capped():
     backoff = Backoff(initial=0.0, maximum=1.0)
     assert [backoff.next_delay(0.0) for _ in range(3)] == [0.0, 0.0, 0.0]
+
+
+def test_inline_lists_mixing_ints_and_floats_are_written_as_floats():
+    """rcl refuses a params file with a mixed sequence (``[0.5, 1]``) at start-up."""
+    text = params_file_text({"gains": [0.5, 1, 0.25], "ids": [1, 2], "names": ["a", 1],
+                             "flags": [True, False], "nested": {"x": [1, 2.0]}})
+    params = yaml.safe_load(text)["/**"]["ros__parameters"]
+    assert params["gains"] == [0.5, 1.0, 0.25] and all(isinstance(v, float)
+                                                        for v in params["gains"])
+    assert params["ids"] == [1, 2] and all(isinstance(v, int) for v in params["ids"])
+    assert params["names"] == ["a", 1] and params["flags"] == [True, False]
+    assert params["nested"]["x"] == [1.0, 2.0] and isinstance(params["nested"]["x"][0], float)

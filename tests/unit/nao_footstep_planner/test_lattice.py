@@ -11,6 +11,7 @@ from nao_footstep_planner.collision import FootstepChecker
 from nao_footstep_planner.geometry import LEFT, RIGHT
 from nao_footstep_planner.lattice import Lattice
 from nao_footstep_planner.params import PlannerParams
+from nao_footstep_planner.reachability import Reachability
 from nao_footstep_planner.terrain import MapSource, TerrainHeight
 
 
@@ -78,3 +79,21 @@ def test_inverse_height_map_of_a_step():
     terrain.heights[iy + sweep.rows, ix + sweep.cols] = 0.02
     checker._hmax = None
     assert not checker.transition_ok(ix, iy, 0.0, sweep)
+
+
+def test_excess_measures_how_far_a_step_is_outside_the_step_range():
+    params = PlannerParams()
+    reach = Reachability(params.reachability, params.foot)
+    assert reach.excess((0.0, 0.1, 0.0), LEFT) == (0.0, 0.0)  # standing: inside
+    assert reach.excess((0.0, -0.1, 0.0), RIGHT) == (0.0, 0.0)  # the mirror image
+    # 0.1 m ahead at 0.1 m width: beyond the edge from (0.08, 0.09) to (0.07, 0.12)
+    (dx_out, yaw_out) = reach.excess((0.1, 0.1, 0.0), LEFT)
+    edge = np.array([0.07 - 0.08, 0.12 - 0.09])
+    normal = np.array([edge[1], -edge[0]]) / np.linalg.norm(edge)  # outward
+    assert dx_out == pytest.approx(float(np.dot([0.1 - 0.08, 0.1 - 0.09], normal)))
+    assert yaw_out == 0.0
+    assert reach.excess((0.1, -0.1, 0.0), RIGHT) == pytest.approx((dx_out, 0.0))
+    # turning: beyond theta_max outward, beyond theta_min inward (signs mirror for the right)
+    assert reach.excess((0.0, 0.1, reach.theta_max + 0.2), LEFT)[1] == pytest.approx(0.2)
+    assert reach.excess((0.0, -0.1, -(reach.theta_max + 0.2)), RIGHT)[1] == pytest.approx(0.2)
+    assert reach.excess((0.0, 0.1, reach.theta_min - 0.1), LEFT)[1] == pytest.approx(0.1)
