@@ -6,6 +6,7 @@ transform lists -> ``tf2_msgs/TFMessage``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 
 import numpy as np
@@ -49,12 +50,17 @@ def tf_message(transforms: Iterable[tuple[str, str, pin.SE3]], stamp: Time) -> T
 
 def joint_state_positions(msg: JointState) -> dict[str, float]:
     """``{name: position}`` of a ``JointState``; ``ValueError`` if names and positions differ
-    in length (velocities and efforts are ignored)."""
+    in length or a position is not finite (a NaN angle would be kept as the joint's last known
+    one and poison every transform below it; velocities and efforts are ignored)."""
     if len(msg.name) != len(msg.position):
         raise ValueError(f"JointState has {len(msg.name)} names but {len(msg.position)} "
                          "positions")
-    return {name: float(position) for name, position in zip(msg.name, msg.position,
-                                                            strict=True)}
+    positions = {name: float(position) for name, position in zip(msg.name, msg.position,
+                                                                 strict=True)}
+    bad = [name for name, value in positions.items() if not math.isfinite(value)]
+    if bad:
+        raise ValueError(f"JointState has non-finite positions for {', '.join(bad)}")
+    return positions
 
 
 def is_zero_stamp(stamp: Time) -> bool:

@@ -9,7 +9,9 @@ Conventions:
 * Angles in rad, velocities in rad/s, torques in N m. ``LHand``/``RHand`` are the NAOqi
   opening value in [0, 1] (0 = closed, 1 = open), modelled as a hinge of the same numeric range.
 * Order is the NAOqi ``Body`` order (head, left arm, left leg, right leg, right arm), which is
-  also the joint order of the MJCF, of ``qpos[7:]`` and of the Pinocchio configuration.
+  also the joint order of the MJCF and of ``qpos[7:]``. The Pinocchio configuration has its own
+  order (the model tree's: head, left leg, left arm, ...): index it through
+  ``NaoKinematics.q_index``, ``configuration()`` or ``joint_positions()``.
 * The H25 has 26 joint *names* but 25 degrees of freedom: ``LHipYawPitch`` and
   ``RHipYawPitch`` are driven by one motor and always equal. ``RHipYawPitch`` is a mimic joint
   (``mimic="LHipYawPitch"``): it has no actuator and no own command.

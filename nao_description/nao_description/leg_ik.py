@@ -240,7 +240,11 @@ class LegIk:
     # ----- math -----------------------------------------------------------------------------
 
     def _target(self, side: str, T_base_sole: pin.SE3) -> _Target:
-        """Hip -> ankle vector, foot rotation and knee magnitude of one sole target."""
+        """Hip -> ankle vector, foot rotation and knee magnitude of one sole target (raises
+        ValueError for a non-finite pose: NaN would skip the reach test and spread to the
+        other leg through the shared HipYawPitch)."""
+        if not np.isfinite(T_base_sole.homogeneous).all():
+            raise ValueError(f"{side} sole target is not finite")
         rotation = T_base_sole.rotation
         d = T_base_sole.translation + rotation[:, 2] * self.geometry.foot_height - (
             self.geometry.hip[side])

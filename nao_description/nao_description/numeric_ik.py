@@ -22,6 +22,7 @@ configurations when a run ends in a local minimum (our addition to the seed's al
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -145,9 +146,21 @@ class NumericIk:
                                             for n in COUPLED_JOINTS)
 
     def solve(self, targets: Sequence[Target], q_init: np.ndarray) -> NumericIkResult:
-        """Iterate from ``q_init`` (then from random restarts) until all targets are met."""
+        """Iterate from ``q_init`` (then from random restarts) until all targets are met.
+
+        Raises:
+            ValueError: no targets, or a non-finite ``q_init``, target pose, CoM position or
+                weight (NaN would otherwise compare as converged).
+        """
         if not targets:
             raise ValueError("numeric IK needs at least one target")
+        if not np.isfinite(np.asarray(q_init, dtype=float)).all():
+            raise ValueError("numeric IK: q_init is not finite")
+        for index, target in enumerate(targets):
+            values = (np.asarray(target.position, dtype=float) if isinstance(target, ComTarget)
+                      else target.pose.homogeneous)
+            if not (np.isfinite(values).all() and math.isfinite(target.weight)):
+                raise ValueError(f"numeric IK: target {index} is not finite")
         rng = np.random.default_rng(self.params.seed)
         q_start = self._clamp(np.array(q_init, dtype=float))
         used = 0
@@ -157,7 +170,7 @@ class NumericIk:
                 q_start = self._random_start(q_init, rng)
             q, iterations, pos_err, rot_err, converged = self._descend(targets, q_start)
             used += iterations
-            if converged:
+            if converged and np.isfinite(q).all():
                 return NumericIkResult(q, True, used, pos_err, rot_err, "")
             if best is None or pos_err + rot_err < best[1] + best[2]:
                 best = (q, pos_err, rot_err)

@@ -163,11 +163,18 @@ def test_partial_and_bad_joint_states(publisher: subprocess.Popen[str], probe: P
     np.testing.assert_allclose(tree["RPelvis"][1].rotation,
                                kin.relative_pose("base_link", "RPelvis").rotation, atol=1e-12)
     assert probe.tf_with_stamp(5) is None
+    nan = JointState(name=["LKneePitch"], position=[float("nan")])
+    nan.header.stamp.sec = 6
+    for _ in range(5):
+        probe.joints.publish(nan)
+        probe.executor.spin_once(timeout_sec=0.05)
+    assert probe.tf_with_stamp(6) is None  # dropped, not kept as the knee's last angle
     assert publisher.poll() is None
 
     rest = {n: 0.1 for n in JOINT_NAMES if n not in ("LHipYawPitch", "RHipYawPitch")}
     tree = _tree([probe.exchange(probe.joint_state(rest, 2003))])
     assert len(tree) == len(LINKS) - 1  # remembered joints stay published
+    assert all(np.isfinite(pose.homogeneous).all() for _, pose in tree.values())
 
     publisher.send_signal(signal.SIGINT)
     _, stderr = publisher.communicate(timeout=TIMEOUT)

@@ -134,3 +134,13 @@ def test_invalid_arguments_raise(leg_ik: LegIk) -> None:
         leg_ik.solve_leg("x", pose)
     with pytest.raises(ValueError, match="fixed-base"):
         LegIk(NaoKinematics(floating_base=True))
+
+
+def test_non_finite_sole_targets_raise(leg_ik: LegIk) -> None:
+    pose = pin.SE3(np.eye(3), np.array([0.0, 0.05, -0.3]))
+    with pytest.raises(ValueError, match="l sole target is not finite"):
+        leg_ik.solve_leg("l", pin.SE3(np.eye(3), np.array([np.nan, 0.05, -0.3])))
+    rotation = np.eye(3)
+    rotation[0, 0] = np.inf
+    with pytest.raises(ValueError, match="r sole target is not finite"):
+        leg_ik.solve_legs(pose, pin.SE3(rotation, np.array([0.0, -0.05, -0.3])))

@@ -90,3 +90,23 @@ def test_parameters_and_joints_are_validated(kin: NaoKinematics) -> None:
         NumericIk(kin, include_base=True)
     with pytest.raises(ValueError, match="at least one target"):
         NumericIk(kin).solve([], kin.neutral())
+
+
+@pytest.mark.parametrize("bad", ["translation", "rotation", "com", "q_init", "weight"])
+def test_non_finite_input_is_an_error_not_a_converged_nan(kin: NaoKinematics, bad: str) -> None:
+    """max(0, nan) is 0: without the check a NaN target 'converged' to an all-NaN q."""
+    q = kin.neutral()
+    kin.forward(q)
+    pose = kin.frame_pose("l_sole")
+    weight = np.nan if bad == "weight" else 1.0
+    if bad == "translation":
+        pose = pin.SE3(pose.rotation, np.array([np.nan, 0.0, -0.3]))
+    elif bad == "rotation":
+        pose = pin.SE3(np.full((3, 3), np.nan), pose.translation)
+    elif bad == "q_init":
+        q = q.copy()
+        q[-1] = np.inf
+    targets = [ComTarget(np.array([0.0, np.nan, 0.2]))] if bad == "com" else [
+        FrameTarget("l_sole", pose, weight=weight)]
+    with pytest.raises(ValueError, match="not finite"):
+        NumericIk(kin).solve(targets, q)
