@@ -8,6 +8,7 @@ holds the values used in simulation. Defaults are tuned for the simulated NAO (s
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from nao_walking.cpg import CpgParams
@@ -131,3 +132,9 @@ class WalkParams:
             raise ValueError("gait durations must be > 0")
         if not 0.0 < self.stiffness <= 1.0:
             raise ValueError("stiffness must be in (0, 1]")
+        v = self.velocity
+        speeds = (v.max_forward, v.max_backward, v.max_lateral, v.max_turn)
+        if not all(math.isfinite(x) and x >= 0 for x in speeds):
+            raise ValueError("velocity limits must be finite and >= 0 (0 forbids that motion)")
+        if not all(math.isfinite(x) and x > 0 for x in v.acceleration):
+            raise ValueError("velocity.acceleration must be finite and > 0")

@@ -55,9 +55,12 @@ def sanitize_velocity(vx: float, vy: float, wz: float, max_forward: float,
     cx = min(max(vx, -max_backward), max_forward)
     cy = min(max(vy, -max_lateral), max_lateral)
     cw = min(max(wz, -max_turn), max_turn)
-    norm = (abs(cx / (max_forward if cx >= 0 else max_backward)) ** LIMIT_NORM
-            + abs(cy / max_lateral) ** LIMIT_NORM
-            + abs(cw / max_turn) ** LIMIT_NORM) ** (1.0 / LIMIT_NORM)
+
+    def ratio(value: float, limit: float) -> float:  # a zero limit forbids the component
+        return abs(value / limit) if limit > 0 else 0.0
+    norm = (ratio(cx, max_forward if cx >= 0 else max_backward) ** LIMIT_NORM
+            + ratio(cy, max_lateral) ** LIMIT_NORM
+            + ratio(cw, max_turn) ** LIMIT_NORM) ** (1.0 / LIMIT_NORM)
     if norm > 1.0:
         cx, cy, cw = cx / norm, cy / norm, cw / norm
     clipped = VelocityCommand(cx, cy, cw)
@@ -67,20 +70,30 @@ def sanitize_velocity(vx: float, vy: float, wz: float, max_forward: float,
 
 def ramp(previous: VelocityCommand, target: VelocityCommand,
          acceleration: tuple[float, float, float] | None, step_time: float) -> VelocityCommand:
-    """The command of the next step: ``target`` approached from ``previous`` by at most
-    ``acceleration * step_time`` per component ([m/s², m/s², rad/s²]; None: no limit).
+    """The command of the next step: ``target`` approached from ``previous`` along the straight
+    line between them, by at most ``acceleration * step_time`` in each component ([m/s², m/s²,
+    rad/s²]; None: no limit): ``previous + s (target - previous)`` with the largest ``s <= 1``
+    that keeps every component's change within its limit.
 
     Starting at full speed from a standstill is what topples a fast walk: the first steps put
     the ZMP far ahead before the CoM moves (0.28 m/s falls on the second step without a ramp).
+    One factor for all components keeps every intermediate command on the segment between two
+    commands inside the (convex) combined limit of :func:`sanitize_velocity`; ramping each
+    component at its own rate did not (from full forward to full turning it passed through
+    0.16 m/s with 0.96 rad/s, 1.19 times the limit).
     """
     if acceleration is None:
         return target
-    out = []
-    for was, goal, limit in zip((previous.vx, previous.vy, previous.wz),
-                                (target.vx, target.vy, target.wz), acceleration, strict=True):
-        change = limit * step_time
-        out.append(was + min(max(goal - was, -change), change))
-    return VelocityCommand(*out)
+    was = (previous.vx, previous.vy, previous.wz)
+    goal = (target.vx, target.vy, target.wz)
+    scale = 1.0
+    for a, b, limit in zip(was, goal, acceleration, strict=True):
+        change = abs(b - a)
+        if change > limit * step_time:
+            scale = min(scale, limit * step_time / change)
+    if scale >= 1.0:
+        return target
+    return VelocityCommand(*(a + scale * (b - a) for a, b in zip(was, goal, strict=True)))
 
 
 def body_pose(left: FootPose, right: FootPose) -> FootPose:

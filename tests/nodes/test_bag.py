@@ -102,9 +102,10 @@ def recording(tmp_path_factory):
         "B": Proc([*NAO, "bag", "record", "-a", "-o", "B"], cwd),
         "C": Proc([*NAO, "bag", "record", "-a", "-o", "C", "--max-cache-size", "200000",
                    "--flush-interval", "0.3"], cwd),
+        "E": Proc([*NAO, "bag", "record", "-a", "-o", "E", "--max-cache-size", "200000"], cwd),
     }
     publisher = Proc([sys.executable, str(HELPERS / "bag_publisher.py"), "--out", "pub.pkl",
-                      "--subscribers", "3", "--linger", "2"], cwd)
+                      "--subscribers", "4", "--linger", "2"], cwd)
     try:
         publisher.wait_for_line("PHASE1_DONE")
         # D starts > 1 s after /tf_static was published: it can only get it as latched data
@@ -112,11 +113,14 @@ def recording(tmp_path_factory):
         publisher.wait_for_line("PHASE2_START")
         time.sleep(0.3)  # C dies while messages are still streaming in
         recorders["C"].popen.send_signal(signal.SIGKILL)
+        time.sleep(0.1)  # E is stopped by SIGINT while messages are still streaming in
+        recorders["E"].popen.send_signal(signal.SIGINT)
         assert publisher.stop() == 0, publisher.output
         codes = {"A": recorders["A"].stop(signal.SIGINT),
                  "B": recorders["B"].stop(signal.SIGTERM),
                  "C": recorders["C"].stop(),
-                 "D": recorders["D"].stop(signal.SIGINT)}
+                 "D": recorders["D"].stop(signal.SIGINT),
+                 "E": recorders["E"].stop()}
     finally:
         for proc in (*recorders.values(), publisher):
             if proc.popen.poll() is None:
@@ -166,6 +170,25 @@ def test_record_stopped_by_sigint_is_complete(recording):
 def test_record_all_stopped_by_sigterm_is_complete(recording):
     # -a found the four topics as they appeared, and left /rosout and /parameter_events out
     check_complete_bag(recording, "B")
+
+
+def test_record_stopped_by_sigint_while_messages_stream_is_readable(recording):
+    """The signal only ends the spin loop: no write is cut in half (with rclpy's handlers its
+    KeyboardInterrupt could land inside one and leave a sealed but unreadable chunk)."""
+    bag = recording["cwd"] / "E"
+    assert recording["codes"]["E"] == 0, recording["logs"]["E"]
+    assert "Traceback" not in recording["logs"]["E"], recording["logs"]["E"]
+    info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    counts = {t["topic_metadata"]["name"]: t["message_count"]
+              for t in info["topics_with_message_count"]}
+    received = by_topic(bag)  # rosbags reads every record
+    assert {t: len(v) for t, v in received.items()} == {t: n for t, n in counts.items() if n}
+    published = recording["published"]["topics"]
+    streamed = [t for t in received if t != "/tf_static"]
+    assert streamed and 0 < sum(len(received[t]) for t in streamed) < sum(
+        len(published[t]["messages"]) for t in streamed)  # stopped in the middle
+    for topic, messages in received.items():  # what it kept is what was sent, in order
+        assert messages == published[topic]["messages"][:len(messages)], topic
 
 
 def test_late_recorder_gets_latched_tf_static(recording):
@@ -309,3 +332,39 @@ def test_sim_time_stamps_stay_with_the_clock_when_the_recorder_is_starved(tmp_pa
                 lags.append(log_time - (header.stamp.sec * 10**9 + header.stamp.nanosec))
     assert len(lags) == 300
     assert max(abs(lag) for lag in lags) <= 10_000_000, sorted(lags)[-5:]  # one tick at most
+
+
+def corrupt_second_chunk(tmp_path: Path) -> Path:
+    """A copy of bags/stand_tf with 16 bytes flipped inside its second chunk."""
+    import shutil
+
+    from mcap.reader import make_reader
+
+    bag = tmp_path / "flipped"
+    shutil.copytree(Path(__file__).parents[2] / "bags" / "stand_tf", bag)
+    (mcap,) = bag.glob("*.mcap")
+    with mcap.open("rb") as f:
+        chunks = sorted(make_reader(f).get_summary().chunk_indexes,
+                        key=lambda c: c.chunk_start_offset)
+    assert len(chunks) >= 2
+    data = bytearray(mcap.read_bytes())
+    middle = chunks[1].chunk_start_offset + chunks[1].chunk_length // 2
+    data[middle:middle + 16] = bytes(b ^ 0xFF for b in data[middle:middle + 16])
+    mcap.write_bytes(bytes(data))
+    return bag
+
+
+def test_a_corrupt_chunk_is_one_error_line_after_the_readable_messages(tmp_path):
+    from nao_bringup.bag.reader import BagError, read_messages
+
+    bag = corrupt_second_chunk(tmp_path)
+    read = []
+    with pytest.raises(BagError, match="is corrupt after t = .* `nao bag reindex`"):
+        for message in read_messages(bag):
+            read.append(message)
+    assert len(read) > 100  # the first chunk's messages came out
+    played = nao("bag", "play", str(bag), "--rate", "100", cwd=tmp_path)
+    assert played.returncode != 0
+    errors = [line for line in played.stderr.splitlines() if "error" in line.lower()]
+    assert len(errors) == 1 and errors[0].startswith("nao bag: error: "), played.stderr
+    assert "corrupt after t =" in errors[0] and "Traceback" not in played.stderr

@@ -29,7 +29,7 @@ from rosgraph_msgs.msg import Clock
 
 from nao_bringup.bag.playback import ClockTicker, PlaybackTimeline, start_time_ns
 from nao_bringup.bag.qos import describe_qos, playback_qos
-from nao_bringup.bag.reader import open_bag
+from nao_bringup.bag.reader import iter_messages, open_bag
 from nao_bringup.bag.recorder_node import to_rclpy_qos
 from nao_bringup.interfaces import get_message_class
 from nao_common.lean_spin_node import until_shutdown
@@ -132,7 +132,7 @@ def _play_once(node: PlayerNode, reader, connections: list[Connection]) -> int |
     ticker = (ClockTicker(options.clock_hz, timeline.wall_start)
               if node.clock_publisher is not None else None)
     count = 0
-    for connection, stamp, data in reader.messages(connections=connections, start=start):
+    for connection, stamp, data in iter_messages(reader, connections=connections, start=start):
         if not node.wait_until(timeline.wall_time(stamp), timeline, ticker):
             return None
         node.publishers_by_topic[connection.topic].publish(bytes(data))

@@ -62,6 +62,28 @@ def open_bag(path: str | Path) -> Iterator[Reader]:
         reader.close()
 
 
+def iter_messages(reader: Reader, **selection) -> Iterator[tuple]:
+    """``reader.messages(**selection)``, with a record that cannot be read (a corrupt chunk,
+    a half-written record) raised as :class:`BagError` naming the time it follows.
+
+    Raises:
+        BagError: the bag is corrupt after the messages yielded so far.
+    """
+    last = None
+    try:
+        for connection, timestamp, data in reader.messages(**selection):
+            last = timestamp
+            yield connection, timestamp, data
+    except BagError:
+        raise
+    except Exception as error:  # zstd, struct, CRC, rosbags' own errors
+        where = "at its start" if last is None else f"after t = {last / 1e9:.9f} s"
+        detail = str(error).strip().splitlines()[0] if str(error).strip() else ""
+        raise BagError(f"bag '{reader.path}' is corrupt {where} ({type(error).__name__}"
+                       f"{': ' + detail if detail else ''}); `nao bag reindex` recovers "
+                       "the readable part") from None
+
+
 @dataclass(frozen=True)
 class TopicSummary:
     name: str
@@ -136,5 +158,5 @@ def read_messages(path: str | Path, topics: Sequence[str] = ()
         connections = [c for c in reader.connections if not topics or c.topic in topics]
         if not connections:
             return
-        for connection, timestamp, data in reader.messages(connections=connections):
+        for connection, timestamp, data in iter_messages(reader, connections=connections):
             yield connection.topic, connection.msgtype, timestamp, bytes(data)

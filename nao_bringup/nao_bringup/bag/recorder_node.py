@@ -17,7 +17,9 @@ SIGINT/SIGTERM or ``--max-duration`` stop the node and close the bag (last chunk
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from functools import partial
@@ -36,6 +38,7 @@ from rclpy.qos import (
     QoSProfile,
     ReliabilityPolicy,
 )
+from rclpy.signals import SignalHandlerOptions
 from rosbags.interfaces import Qos
 from rosgraph_msgs.msg import Clock as ClockMsg
 
@@ -159,12 +162,25 @@ class RecorderNode(Node):
         self.writer.write(topic, stamp, data)
 
 
+DRAIN_TIME = 0.2  # s of wall time spent taking what DDS already delivered, after the stop
+
+
 def run_recorder(options: RecordOptions) -> int:
-    """Record until SIGINT/SIGTERM or ``max_duration``; always leaves a complete bag."""
+    """Record until SIGINT/SIGTERM or ``max_duration``; always leaves a complete bag.
+
+    The recorder handles SIGINT and SIGTERM itself (rclpy's handlers are off): they only set a
+    flag that the spin loop checks between messages. With rclpy's handlers, the signal's
+    ``KeyboardInterrupt`` could land inside a write, leaving a half-written record that the
+    closing chunk then sealed with a valid CRC (an unreadable bag that ``bag info`` called
+    fine)."""
     types = TypeDefinitions()
     writer = BagWriter(options.output, chunk_size=options.chunk_size,
                        flush_interval=options.flush_interval)
-    rclpy.init(args=[sys.argv[0] if sys.argv else "nao"])
+    stop = threading.Event()
+    handled = (signal.SIGINT, signal.SIGTERM)
+    previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in handled}
+    rclpy.init(args=[sys.argv[0] if sys.argv else "nao"],
+               signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
         with until_shutdown():
@@ -173,15 +189,20 @@ def run_recorder(options: RecordOptions) -> int:
             executor.add_node(node)
             deadline = None if options.max_duration is None else \
                 time.monotonic() + options.max_duration
-            while rclpy.ok() and (deadline is None or time.monotonic() < deadline):
+            while not stop.is_set() and rclpy.ok() and (
+                    deadline is None or time.monotonic() < deadline):
                 executor.spin_once(timeout_sec=0.1)
+            drain_end = time.monotonic() + DRAIN_TIME
+            while rclpy.ok() and time.monotonic() < drain_end:
+                executor.spin_once(timeout_sec=0.02)
     finally:
         info = writer.close()
         if node is not None:
             node.destroy_node()
-        # print, not the node's logger: after SIGINT its /rosout publisher is already invalid
         print(f"Recording stopped: {info['message_count']} messages on "
               f"{len(info['topics_with_message_count'])} topics in '{options.output}'",
               file=sys.stderr)
         rclpy.try_shutdown()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     return 0

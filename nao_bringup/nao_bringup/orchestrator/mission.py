@@ -426,8 +426,11 @@ def _summarize_bag(summary: RunSummary, mission: Mission) -> None:
     summary.topics = [TopicCount(t.name, t.type, t.message_count)
                       for t in sorted(info.topics, key=lambda t: t.name)]
     last: dict[str, bytes] = {}
-    for topic, _, _, data in read_messages(bag, ("/ground_truth/odom", "/joint_states")):
-        last[topic] = data
+    try:
+        for topic, _, _, data in read_messages(bag, ("/ground_truth/odom", "/joint_states")):
+            last[topic] = data
+    except BagError as error:  # what was read before the corrupt record still counts
+        summary.error = summary.error or f"bag: {error}"
     if "/ground_truth/odom" not in last:
         return
     odom = deserialize_message(last["/ground_truth/odom"], Odometry)

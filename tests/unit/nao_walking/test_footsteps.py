@@ -137,7 +137,8 @@ def test_velocity_plans_respect_the_limits_and_end_aligned():
 def test_ramp_limits_the_change_per_step_in_each_component():
     previous, target = VelocityCommand(0.1, 0.0, 0.5), VelocityCommand(0.3, -0.2, 0.5)
     stepped = ramp(previous, target, (0.2, 0.1, 1.0), 0.35)
-    assert (stepped.vx, stepped.vy, stepped.wz) == pytest.approx((0.17, -0.035, 0.5))
+    # vy may change by 0.035 (of 0.2): every component moves 17.5 % of the way
+    assert (stepped.vx, stepped.vy, stepped.wz) == pytest.approx((0.135, -0.035, 0.5))
     assert ramp(previous, target, None, 0.35) == target
     near = VelocityCommand(0.29, -0.19, 0.5)
     assert ramp(near, target, (0.2, 0.1, 1.0), 0.35) == pytest.approx(target)
@@ -162,3 +163,45 @@ def test_ramped_plan_speeds_up_and_slows_down_before_closing():
     assert validate_plan(chained, LEFT, RIGHT, LIMITS) == ""
     sixth = chained[6].pose.x - chained[5].pose.x
     assert sixth == pytest.approx(0.25 * 0.35 - 0.25 * 0.35 * 0.35, abs=1e-9)
+
+
+@pytest.mark.parametrize(("start", "end"), [
+    ((0.32, 0.0, 0.0), (0.0, 0.0, 1.0)),  # full forward to full turning
+    ((0.32, 0.0, 0.0), (0.0, 0.15, 0.0)),  # full forward to full sideways
+    ((0.0, -0.15, 0.0), (0.0, 0.0, -1.0)),
+    ((-0.15, 0.0, 0.0), (0.32, 0.0, 0.0)),
+])
+def test_ramped_commands_stay_inside_the_combined_limit(start, end):
+    """Every command between two allowed ones is allowed (the limit is convex) as long as the
+    ramp moves along the segment between them."""
+    def norm(c: VelocityCommand) -> float:  # sanitize_velocity's, with its limits
+        return ((abs(c.vx) / (0.32 if c.vx >= 0 else 0.15)) ** 1.5 + (abs(c.vy) / 0.15) ** 1.5
+                + abs(c.wz) ** 1.5) ** (1 / 1.5)
+
+    current, target = VelocityCommand(*start), VelocityCommand(*end)
+    assert norm(current) <= 1 + 1e-9 and norm(target) <= 1 + 1e-9
+    for _ in range(40):
+        current = ramp(current, target, (0.25, 0.25, 1.5), 0.32)
+        assert norm(current) <= 1 + 1e-9, current
+    assert current == target
+
+
+def test_a_zero_velocity_limit_forbids_that_component():
+    command, warning = sanitize_velocity(0.1, 0.1, 0.2, 0.32, 0.15, 0.0, 1.0)
+    assert command.vy == 0.0 and warning  # sidestepping forbidden, not a ZeroDivisionError
+    assert (command.vx, command.wz) == pytest.approx((0.1, 0.2))
+
+
+@pytest.mark.parametrize(("field", "value", "reason"), [
+    ("max_lateral", -0.1, "velocity limits must be finite and >= 0"),
+    ("max_turn", float("nan"), "velocity limits must be finite and >= 0"),
+    ("acceleration", (0.25, 0.0, 1.5), "velocity.acceleration must be finite and > 0"),
+])
+def test_bad_velocity_parameters_are_refused_by_name(field, value, reason):
+    import dataclasses
+
+    from nao_walking.params import VelocityParams, WalkParams
+
+    params = WalkParams(velocity=dataclasses.replace(VelocityParams(), **{field: value}))
+    with pytest.raises(ValueError, match=reason):
+        params.validate()
