@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import difflib
 import importlib.resources
+import math
 import os
 import re
 import sys
@@ -332,10 +333,42 @@ def _parse_parameters(v: _Validator, data: Any, where: str,
             bad = [name for name in item if not isinstance(name, str) or not name]
             if bad:
                 v.fail(key, f"parameter names must be non-empty strings (got {bad[0]!r})")
+            for name, value in _flat_items(item):
+                if problem := _parameter_value_problem(value):
+                    v.fail(key, f"{name}: {problem}")
             entries.append(dict(item))
         else:
             v.fail(key, f"entries must be file paths or mappings, not {_type_name(item)}")
     return tuple(entries)
+
+
+def _flat_items(mapping: Mapping, prefix: str = "") -> list[tuple[str, Any]]:
+    """(dotted name, value) of a nested parameter mapping."""
+    items = []
+    for name, value in mapping.items():
+        if isinstance(value, Mapping):
+            items += _flat_items(value, f"{prefix}{name}.")
+        else:
+            items.append((f"{prefix}{name}", value))
+    return items
+
+
+def _parameter_value_problem(value: Any) -> str:
+    """Why rcl would refuse ``value`` as a parameter (empty: it takes it): a ROS parameter is a
+    bool, int, float, string or a non-empty list of one of those (ints and floats may mix:
+    they are written as floats)."""
+    if value is None:
+        return "null is not a parameter value (give a value, or leave the parameter out)"
+    if isinstance(value, list):
+        if not value:
+            return "an empty list has no type (give at least one element)"
+        kinds = {"number" if isinstance(v, int | float) and not isinstance(v, bool)
+                 else type(v).__name__ for v in value}
+        if len(kinds) > 1 or not kinds <= {"number", "bool", "str"}:
+            return f"list elements must all be bools, numbers or strings (got {sorted(kinds)})"
+    elif not isinstance(value, bool | int | float | str):
+        return f"not a parameter value ({_type_name(value)})"
+    return ""
 
 
 def _resolve_params_file(v: _Validator, item: str, key: str, base_dir: Path) -> Path:
@@ -430,6 +463,8 @@ class _Validator:
     def number(self, value: Any, key: str, minimum: float, exclusive: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             self.fail(key, f"must be a number (seconds), not {_type_name(value)}")
+        if not math.isfinite(value):
+            self.fail(key, f"must be a finite number (seconds), not {value}")
         if value < minimum or (exclusive and value == minimum):
             relation = ">" if exclusive else ">="
             self.fail(key, f"must be {relation} {minimum:g} (got {value})")

@@ -334,6 +334,30 @@ def test_sim_time_stamps_stay_with_the_clock_when_the_recorder_is_starved(tmp_pa
     assert max(abs(lag) for lag in lags) <= 10_000_000, sorted(lags)[-5:]  # one tick at most
 
 
+def test_sim_time_recording_holds_messages_until_the_first_clock(tmp_path):
+    """Recording a simulation that already runs: its latched topics arrive before any /clock,
+    when sim time is still 0; stamped 0 they started the bag at 0, 100 s before the rest."""
+    recorder = Proc([*NAO, "bag", "record", "-o", "L", "--use-sim-time", "/clock",
+                     "/bag_test/stamped", "/bag_test/latched"], tmp_path)
+    publisher = Proc([sys.executable, str(HELPERS / "bag_clock_publisher.py"), "--ticks", "50",
+                      "--first-tick", "10000", "--latched"], tmp_path)
+    try:
+        publisher.wait_for_line("DONE")
+        assert publisher.stop() == 0, publisher.output
+        assert recorder.stop(signal.SIGINT) == 0, recorder.output
+    finally:
+        for proc in (recorder, publisher):
+            if proc.popen.poll() is None:
+                proc.popen.kill()
+    stamps: dict[str, list[int]] = {}
+    with Reader(tmp_path / "L") as reader:
+        for connection, log_time, _ in reader.messages():
+            stamps.setdefault(connection.topic, []).append(log_time)
+    assert len(stamps["/bag_test/latched"]) == 1 and len(stamps["/bag_test/stamped"]) == 50
+    assert min(min(v) for v in stamps.values()) >= 100 * 10**9  # the first /clock, not 0
+    assert stamps["/bag_test/latched"][0] <= min(stamps["/bag_test/stamped"])
+
+
 def corrupt_second_chunk(tmp_path: Path) -> Path:
     """A copy of bags/stand_tf with 16 bytes flipped inside its second chunk."""
     import shutil

@@ -268,6 +268,28 @@ nodes:
     no_tracebacks(stdout, stderr, log_dir=tmp_path / "logs")
 
 
+def test_sighup_stops_the_nodes_too(tmp_path, runs):
+    """Closing the terminal (SIGHUP) must not orphan the nodes: they run in sessions of their
+    own, so only the orchestrator gets the hang-up."""
+    (tmp_path / "system.yaml").write_text("""
+nodes:
+  - name: sleeper
+    cmd: [sh, -c, "echo sleeping; exec sleep 60"]
+    ros_args: false
+""")
+    run = UpRun(tmp_path / "system.yaml", "--log-dir", str(tmp_path / "logs"))
+    runs.append(run)
+    _, line = run.wait_for(r"^\[INFO\] \[sleeper\]: process started with pid")
+    sleeper = started_pid(line)
+    run.wait_for(r"^\[sleeper\] sleeping$")
+    run.record_descendants()
+    run.proc.send_signal(signal.SIGHUP)
+    code, stdout, stderr = run.finish()
+    assert "[INFO] [up]: shutting down (SIGHUP)" in stdout, stdout
+    assert not wait_until_gone(run.seen | {sleeper}), "orphan processes left behind"
+    no_tracebacks(stdout, stderr, log_dir=tmp_path / "logs")
+
+
 def test_readiness_timeout_is_a_clear_error_and_stops_everything(tmp_path, runs):
     (tmp_path / "system.yaml").write_text("""
 nodes:

@@ -13,6 +13,7 @@ The enum integer values of rmw, rclpy and rosbags are the same, which the conver
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -125,7 +126,10 @@ def _duration_ns(key: str, value: Any) -> int:
         except (TypeError, ValueError):
             pass
     elif isinstance(value, (int, float)) and not isinstance(value, bool):
-        return min(int(value * 1_000_000_000), INFINITE_NS)  # plain seconds
+        if value == float("inf"):
+            return INFINITE_NS
+        if math.isfinite(value) and value >= 0:
+            return min(int(value * 1_000_000_000), INFINITE_NS)  # plain seconds
     raise QosError(f"invalid {key} '{value}' (expected {{sec: S, nsec: N}} or seconds)")
 
 
@@ -200,7 +204,10 @@ def load_qos_overrides(path: str | Path) -> dict[str, Qos]:
     overrides = {}
     for topic, item in data.items():
         try:
-            overrides[str(topic)] = qos_from_dict(item)
+            qos = overrides[str(topic)] = qos_from_dict(item)
+            for key in _ENUMS:  # a value DDS may report, but no reader or writer can use
+                if getattr(qos, key).name == "UNKNOWN":
+                    raise QosError(f"{key} 'unknown' can not be requested")
         except QosError as error:
             raise QosError(f"QoS overrides '{path}', topic '{topic}': {error}") from None
     return overrides

@@ -99,6 +99,7 @@ class RecorderNode(Node):
         self.create_timer(max(0.05, min(0.25, options.flush_interval / 4)),
                           self.writer.maybe_flush, clock=steady)
         self._sim_time_ns: int | None = None  # the latest /clock taken (--use-sim-time)
+        self._before_clock: list[tuple[str, bytes]] = []  # taken before the first /clock
         if options.use_sim_time:
             self.create_subscription(ClockMsg, "/clock", self._on_clock,
                                      QoSProfile(depth=RECORD_DEPTH,
@@ -154,11 +155,25 @@ class RecorderNode(Node):
         # as rclpy's time source: the stamps follow /clock, also if it jumps (a /sim/reset
         # skips ahead; a replayed or restarted clock may go back)
         self._sim_time_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
+        self.flush_before_clock()
+
+    def flush_before_clock(self) -> None:
+        """Write the messages held until the first /clock, stamped with it (or 0 if none came:
+        the recording ends)."""
+        stamp = self._sim_time_ns or 0
+        for topic, data in self._before_clock:
+            self.writer.write(topic, stamp, data)
+        self._before_clock.clear()
 
     def _on_message(self, topic: str, data: bytes) -> None:
         stamp = self._sim_time_ns
-        if stamp is None:  # wall time, or no /clock yet
-            stamp = self.get_clock().now().nanoseconds
+        if stamp is None:
+            if self.options.use_sim_time:
+                # no /clock yet: sim time would be 0 and start the bag at 0 (recording a
+                # running simulation, its latched topics come first); hold them until it comes
+                self._before_clock.append((topic, data))
+                return
+            stamp = self.get_clock().now().nanoseconds  # wall time
         self.writer.write(topic, stamp, data)
 
 
@@ -196,6 +211,8 @@ def run_recorder(options: RecordOptions) -> int:
             while rclpy.ok() and time.monotonic() < drain_end:
                 executor.spin_once(timeout_sec=0.02)
     finally:
+        if node is not None:
+            node.flush_before_clock()
         info = writer.close()
         if node is not None:
             node.destroy_node()

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 STABLE_RUN_TIME = 10.0  # s a node must run before its back-off resets
+MIN_DOUBLED = 0.1  # s: a respawn_delay of 0 restarts at once, then doubles from this
 
 
 @dataclass
@@ -29,5 +30,5 @@ class Backoff:
         if ran_for >= self.stable_after:
             self._next = self.initial
         delay = self._next
-        self._next = min(max(self._next * 2.0, self.initial), self.maximum)
+        self._next = min(max(self._next * 2.0, self.initial, MIN_DOUBLED), self.maximum)
         return delay

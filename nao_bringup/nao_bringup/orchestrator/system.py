@@ -220,15 +220,17 @@ class System:
         """Bring the system up (if not yet), run it until SIGINT/SIGTERM, :meth:`request_shutdown`
         or a required node's death, then stop it. Returns :attr:`exit_code`.
 
-        With ``handle_signals`` (main thread only) SIGINT and SIGTERM request the shutdown;
-        a second signal escalates it (skips the wait for the current signal).
+        With ``handle_signals`` (main thread only) SIGINT, SIGTERM and SIGHUP (the terminal
+        closed: the nodes run in sessions of their own, so the hang-up would not reach them)
+        request the shutdown; a second signal escalates it (skips the wait for the current
+        signal).
         """
         previous: dict[int, Any] = {}
         if handle_signals:
             def on_signal(signum: int, _frame: FrameType | None) -> None:
                 self.request_shutdown(signal.Signals(signum).name)
 
-            for signum in (signal.SIGINT, signal.SIGTERM):
+            for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
                 previous[signum] = signal.signal(signum, on_signal)
         try:
             if not self._started:

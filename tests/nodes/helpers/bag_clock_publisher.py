@@ -4,6 +4,8 @@ Tick k (k = 1 .. ``--ticks``) publishes ``/clock`` = k x 10 ms (best effort, as 
 does) and then a ``std_msgs/Header`` on ``/bag_test/stamped`` whose stamp is that same sim time
 (reliable, depth 1000), one tick every 10 ms of wall time. It starts once both topics have
 ``--subscribers`` subscriptions (prints READY), prints TICK <k> every 50 ticks, and DONE.
+``--first-tick`` K0 starts the clock at K0 x 10 ms; ``--latched`` first publishes one Header
+on ``/bag_test/latched`` (reliable, transient local), before any ``/clock``.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import time
 import rclpy
 from builtin_interfaces.msg import Time
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
 
@@ -25,10 +27,17 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--ticks", type=int, default=300)
     parser.add_argument("--subscribers", type=int, default=1)
+    parser.add_argument("--first-tick", type=int, default=1)
+    parser.add_argument("--latched", action="store_true")
     args = parser.parse_args()
     rclpy.init()
     node = Node("bag_clock_publisher")
     try:
+        if args.latched:
+            latched = node.create_publisher(
+                Header, "/bag_test/latched",
+                QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+            latched.publish(Header(frame_id="latched"))
         clock = node.create_publisher(Clock, "/clock",
                                       QoSProfile(depth=10,
                                                  reliability=ReliabilityPolicy.BEST_EFFORT))
@@ -39,13 +48,13 @@ def main() -> None:
         time.sleep(1.0)  # both sides finish matching
         print("READY", flush=True)
         start = time.monotonic()
-        for k in range(1, args.ticks + 1):
+        for k in range(args.first_tick, args.first_tick + args.ticks):
             stamp = Time(sec=(k * 10) // 1000, nanosec=((k * 10) % 1000) * 1_000_000)
             clock.publish(Clock(clock=stamp))
             stamped.publish(Header(stamp=stamp, frame_id=str(k)))
             if k % 50 == 0:
                 print(f"TICK {k}", flush=True)
-            time.sleep(max(0.0, start + k * TICK - time.monotonic()))
+            time.sleep(max(0.0, start + (k - args.first_tick + 1) * TICK - time.monotonic()))
         time.sleep(1.0)  # reliable deliveries complete
         print("DONE", flush=True)
     finally:

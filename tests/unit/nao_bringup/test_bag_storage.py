@@ -513,3 +513,24 @@ def test_topic_selection():
     assert regex.selects("/nao/imu") and not regex.selects("/nao/image")
     assert not regex.selects("/tf")
     assert TopicSelection.create().is_empty
+
+
+@pytest.mark.parametrize(("entry", "reason"), [
+    ("{deadline: .nan}", "invalid deadline"),
+    ("{lifespan: -1}", "invalid lifespan"),
+    ("{reliability: unknown}", "reliability 'unknown' can not be requested"),
+    ("{history: unknown}", "history 'unknown' can not be requested"),
+])
+def test_qos_overrides_refuse_values_no_endpoint_can_use(tmp_path, entry, reason):
+    path = tmp_path / "overrides.yaml"
+    path.write_text(f"/x: {entry}\n")
+    with pytest.raises(QosError, match=reason):
+        load_qos_overrides(path)
+
+
+def test_qos_overrides_take_an_infinite_deadline(tmp_path):
+    path = tmp_path / "overrides.yaml"
+    path.write_text("/x: {deadline: .inf}\n")
+    from nao_bringup.bag.qos import INFINITE_NS, qos_time_ns
+
+    assert qos_time_ns(load_qos_overrides(path)["/x"].deadline) == INFINITE_NS

@@ -118,9 +118,11 @@ def test_backoff_doubles_up_to_the_cap_and_resets_after_a_stable_run():
     assert backoff.next_delay(1.0) == 1.0
 
 
-def test_zero_initial_delay_stays_zero_until_capped():
+def test_zero_initial_delay_restarts_at_once_then_backs_off():
+    """0 * 2 is 0: without a floor a node dying at once was restarted every poll, for ever."""
     backoff = Backoff(initial=0.0, maximum=1.0)
-    assert [backoff.next_delay(0.0) for _ in range(3)] == [0.0, 0.0, 0.0]
+    assert [backoff.next_delay(0.0) for _ in range(6)] == [0.0, 0.1, 0.2, 0.4, 0.8, 1.0]
+    assert backoff.next_delay(12.0) == 0.0  # after a stable run: at once again
 
 
 def test_inline_lists_mixing_ints_and_floats_are_written_as_floats():
