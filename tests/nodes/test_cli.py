@@ -339,6 +339,35 @@ def test_action_send_goal_prints_feedback_and_result(action_server):
     assert rejected.returncode == 1 and "Goal was rejected." in rejected.stdout
 
 
+def test_output_into_a_pipe_that_closes_early_is_not_a_traceback():
+    """``nao interface list | head -3``: the reader leaves after three lines."""
+    pipeline = subprocess.run(f"'{NAO}' interface list | head -3", shell=True,
+                              capture_output=True, text=True, timeout=60)
+    assert len(pipeline.stdout.splitlines()) == 3
+    assert pipeline.stderr == "", pipeline.stderr
+
+
+def test_ctrl_c_during_send_goal_cancels_the_goal(action_server):
+    """ros2cli cancels the goal on Ctrl-C; leaving it running (a walk!) and exiting 0 was wrong."""
+    client = subprocess.Popen([NAO, "action", "send_goal", "/cli_fibonacci",
+                               "test_msgs/action/Fibonacci", "{order: 40}", "-f"],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(client.stdout), daemon=True)
+    reader.start()
+    deadline = time.monotonic() + 60.0
+    while sum("Feedback:" in line for line in lines) < 2 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    client.send_signal(signal.SIGINT)
+    client.wait(timeout=30)
+    reader.join(5)
+    out, err = "".join(lines), client.stderr.read()
+    assert client.returncode == 130, out + err
+    assert "Canceling goal..." in out and "Goal finished with status: CANCELED" in out, out
+    assert "Traceback" not in err, err
+    assert action_server.wait_for_line("canceled", 10.0)
+
+
 # ------------------------------------------------------------------------------ errors
 
 

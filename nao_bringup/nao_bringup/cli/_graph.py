@@ -260,19 +260,24 @@ def print_types(types: list[str], what: str, name: str, timeout: float) -> int:
     return 0
 
 
-def run_with_node(verb: str, body: Callable[[CliSession], int | None]) -> int:
+def run_with_node(verb: str, body: Callable[[CliSession], int | None],
+                  own_sigint: bool = False) -> int:
     """Create the CLI node, run ``body(session)`` and always shut rclpy down.
 
     Ctrl-C (SIGINT) or SIGTERM end a command normally (exit code 0, no traceback);
-    :class:`CliError` raised by ``body`` propagates to ``main``.
+    :class:`CliError` raised by ``body`` propagates to ``main``. With ``own_sigint`` rclpy
+    handles only SIGTERM: Ctrl-C raises ``KeyboardInterrupt`` in ``body``, which can still use
+    the node to clean up (``action send_goal`` cancels its goal).
     """
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
+    from rclpy.signals import SignalHandlerOptions
 
     from nao_common.lean_spin_node import until_shutdown
 
-    rclpy.init(args=[])
+    rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.SIGTERM if own_sigint
+               else SignalHandlerOptions.ALL)
     node = executor = None
     try:
         with until_shutdown():

@@ -159,7 +159,10 @@ def _send_goal(args: argparse.Namespace) -> int:
                 return 1
             print(f"Goal accepted with ID: {bytes(handle.goal_id.uuid).hex()}\n", flush=True)
             result = handle.get_result_async()
-            session.spin_until(result.done, None)
+            try:
+                session.spin_until(result.done, None)
+            except KeyboardInterrupt:  # Ctrl-C: the goal must not go on without us (ros2cli)
+                return _cancel(session, handle, result)
             response = result.result()
             print("Result:")
             print(_indented(message_to_yaml(response.result)))
@@ -169,7 +172,25 @@ def _send_goal(args: argparse.Namespace) -> int:
         finally:
             client.destroy()
 
-    return _graph.run_with_node("action", body)
+    return _graph.run_with_node("action", body, own_sigint=True)
+
+
+CANCEL_TIMEOUT = 5.0  # s to wait for the cancel's answer and then for the final result
+
+
+def _cancel(session: CliSession, handle: Any, result: Any) -> int:
+    """Cancel an accepted goal after Ctrl-C; exit code 130 (interrupted), also when the goal
+    ended meanwhile."""
+    print("Canceling goal...", flush=True)
+    cancel = handle.cancel_goal_async()
+    if not session.spin_until(cancel.done, CANCEL_TIMEOUT):
+        raise cli_error(f"no answer to the cancel request within {CANCEL_TIMEOUT:g} s")
+    if not cancel.result().goals_canceling:
+        print("Goal could not be canceled (it had ended).", flush=True)
+    if session.spin_until(result.done, CANCEL_TIMEOUT):
+        status = STATUS_NAMES.get(result.result().status, str(result.result().status))
+        print(f"Goal finished with status: {status}", flush=True)
+    return 130
 
 
 def _action_class(type_name: str) -> Any:

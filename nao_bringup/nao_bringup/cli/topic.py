@@ -50,6 +50,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("-v", "--verbose", action="store_true",
                    help="also list every endpoint with its node and QoS")
     _add_timeout(p, "for the topic to appear")
+    _graph.add_spin_time(p)
     p.set_defaults(func=_info)
 
     p = verbs.add_parser("type", help="type of a topic")
@@ -245,7 +246,10 @@ def _info(args: argparse.Namespace) -> int:
         def names_known() -> bool:  # endpoints are discovered before their nodes' names
             return not any(name.startswith(UNKNOWN_NODE_PREFIX) for _, name in endpoints())
 
-        session.settle_endpoints(endpoints)
+        # the counts need every peer discovered: at least --spin-time (Fast DDS announces
+        # every 3 s; a settle of 0.3-2 s alone reported 0 subscriptions in 3 of 6 runs)
+        session.settle_endpoints(endpoints, min_time=args.spin_time,
+                                 max_time=max(2.0, args.spin_time + 2.0))
         session.spin_until(names_known, _graph.QUIET_TIME * 5)
         publishers = node.get_publishers_info_by_topic(topic)
         subscriptions = node.get_subscriptions_info_by_topic(topic)

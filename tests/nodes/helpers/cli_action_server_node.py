@@ -1,7 +1,9 @@
 """Test helper node: a ``test_msgs/action/Fibonacci`` server on ``/cli_fibonacci``.
 
 Publishes one feedback per term (one every 0.2 s) and succeeds with the sequence; a negative
-order aborts, an order above 40 is rejected. Prints ``ready`` once the server exists.
+order aborts, an order above 40 is rejected, a cancel request is accepted (the goal then ends
+CANCELED with the terms so far; a multi-threaded executor serves it while a goal runs). Prints
+``ready`` once the server exists.
 """
 
 from __future__ import annotations
@@ -9,8 +11,9 @@ from __future__ import annotations
 import time
 
 import rclpy
-from rclpy.action import ActionServer, GoalResponse
-from rclpy.executors import ExternalShutdownException
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from test_msgs.action import Fibonacci
 
@@ -19,7 +22,9 @@ class CliActionServer(Node):
     def __init__(self) -> None:
         super().__init__("cli_test_action_server")
         self.server = ActionServer(self, Fibonacci, "cli_fibonacci", self.execute,
-                                   goal_callback=self.on_goal)
+                                   goal_callback=self.on_goal,
+                                   cancel_callback=lambda _: CancelResponse.ACCEPT,
+                                   callback_group=ReentrantCallbackGroup())
 
     def on_goal(self, goal: Fibonacci.Goal) -> GoalResponse:
         return GoalResponse.REJECT if goal.order > 40 else GoalResponse.ACCEPT
@@ -32,6 +37,10 @@ class CliActionServer(Node):
         sequence = [0, 1][:max(order, 0) + 1]
         while len(sequence) <= order:
             time.sleep(0.2)  # a term every 0.2 s: the client sees the feedback stream
+            if handle.is_cancel_requested:
+                handle.canceled()
+                print("canceled", flush=True)
+                return Fibonacci.Result(sequence=sequence)
             sequence.append(sequence[-1] + sequence[-2])
             handle.publish_feedback(Fibonacci.Feedback(sequence=sequence))
         handle.succeed()
@@ -43,7 +52,7 @@ def main() -> None:
     node = CliActionServer()
     print("ready", flush=True)
     try:
-        rclpy.spin(node)
+        rclpy.spin(node, executor=MultiThreadedExecutor(num_threads=2))
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
