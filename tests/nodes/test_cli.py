@@ -265,6 +265,14 @@ def test_param_set_with_wrong_type_fails(talker):
     assert "setting parameter 'enabled' failed" in result.stderr
 
 
+def test_param_describe_names_an_undeclared_parameter(talker):
+    described = ok("param", "describe", "/cli_test_talker", "gain")
+    assert "Parameter name: gain" in described and "Type: double" in described
+    result = nao("param", "describe", "/cli_test_talker", "gain", "nope")
+    assert result.returncode != 0 and result.stdout == ""  # ros2cli prints nothing either
+    assert "parameter not declared on the node: nope" in result.stderr, result.stderr
+
+
 # ------------------------------------------------------------------------------ nodes
 
 

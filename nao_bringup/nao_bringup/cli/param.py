@@ -305,7 +305,12 @@ def _set(args: argparse.Namespace) -> int:
 
 def _describe(args: argparse.Namespace) -> int:
     def body(client: _ParameterClient) -> int:
-        for descriptor in client.describe(args.parameter_names):
+        descriptors = client.describe(args.parameter_names)
+        if len(descriptors) != len(args.parameter_names):  # the node answers all or none
+            missing = [n for n in args.parameter_names if not client.describe([n])]
+            raise cli_error("parameter not declared on the node: "
+                            f"{', '.join(missing or args.parameter_names)}")
+        for descriptor in descriptors:
             print(f"Parameter name: {descriptor.name}")
             type_name = _VALUE_FIELDS.get(descriptor.type, ("", "", "not set"))[2]
             print(f"  Type: {type_name}")

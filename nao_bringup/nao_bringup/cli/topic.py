@@ -74,7 +74,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--timeout", type=float, default=None,
                    help="seconds to wait for the topic (default 5) and, if given, for the "
                         "first message; error when none arrives")
-    p.add_argument("-l", "--truncate-length", type=int, default=DEFAULT_TRUNCATE_LENGTH,
+    p.add_argument("-l", "--truncate-length", type=_non_negative_int,
+                   default=DEFAULT_TRUNCATE_LENGTH,
                    help=f"cut longer strings and arrays (default {DEFAULT_TRUNCATE_LENGTH})")
     p.add_argument("-f", "--full-length", action="store_true", help="never cut")
     p.add_argument("--no-arr", action="store_true", help="do not print arrays and sequences")
@@ -228,6 +229,13 @@ def _endpoint_text(info: Any) -> str:
         "QoS profile:",
         _graph.describe_qos(info.qos_profile),
     ])
+
+
+def _non_negative_int(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text}")
+    return value
 
 
 def _info(args: argparse.Namespace) -> int:

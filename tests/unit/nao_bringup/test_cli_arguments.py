@@ -26,3 +26,9 @@ def test_good_numbers_parse():
     args = build_parser().parse_args(["bag", "play", "b", "--start-offset", "1.5", "--clock",
                                       "50"])
     assert (args.start_offset, args.clock) == (1.5, 50.0)
+
+
+def test_a_negative_truncate_length_is_a_usage_error(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        build_parser().parse_args(["topic", "echo", "/chatter", "-l", "-1"])
+    assert exit_info.value.code == 2 and "must be an integer >= 0" in capsys.readouterr().err
