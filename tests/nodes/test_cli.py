@@ -238,6 +238,13 @@ def test_service_call_set_bool(talker):
     assert response == {"success": True, "message": "flag set to True"}
 
 
+def test_service_call_with_the_wrong_type_names_the_right_one(talker):
+    result = nao("service", "call", "/set_flag", "std_srvs/srv/Trigger", "--timeout", "3")
+    assert result.returncode != 0
+    assert "service '/set_flag' is std_srvs/srv/SetBool, not std_srvs/srv/Trigger" in \
+        result.stderr, result.stderr
+
+
 # ------------------------------------------------------------------------------ params
 
 

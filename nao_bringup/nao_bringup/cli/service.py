@@ -107,6 +107,12 @@ def _call(args: argparse.Namespace) -> int:
             print("waiting for service to become available...", flush=True)
             remaining = max(0.0, args.timeout - NOTICE_AFTER)
             if not client.wait_for_service(timeout_sec=remaining):
+                # the graph lists our own client too: any other type is a server's
+                ours = f"{srv_type.__module__.split('.')[0]}/srv/{srv_type.__name__}"
+                other = [t for t in session.services().get(service, []) if t != ours]
+                if other:
+                    raise cli_error(f"service '{service}' is {', '.join(other)}, not "
+                                    f"{args.service_type}")
                 raise cli_error(f"service '{service}' is not available "
                                 f"(waited {args.timeout:g} s)")
         print(f"requester: making request: {request!r}\n", flush=True)
