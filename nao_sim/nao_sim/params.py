@@ -79,6 +79,8 @@ class SimParams:
     def validate(self) -> None:
         if self.mode not in MODES:
             raise ValueError(f"mode must be one of {MODES}, got '{self.mode}'")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"seed must be an integer >= 0, got {self.seed}")
         if not (math.isfinite(self.timestep) and self.timestep > 0):
             raise ValueError(f"timestep must be a positive number of seconds, got {self.timestep}")
         substeps = self.control_period / self.timestep

@@ -202,7 +202,9 @@ class SimNode(Node):
         sim, params = self.sim, self.params
         if sim.has_nan():
             self.get_logger().fatal("NaN in the physics state; resetting the world")
-            sim.reset(start_tick=sim.tick)
+            sim.reset(start_tick=sim.tick + self._reset_gap())  # controllers see the gap
+            self.renderer = None
+            self._reset_tick = sim.tick
         stamp = conv.stamp_from_ns(round(sim.time * 1e9))
         noise = params.noise
         self._tick_messages = []
@@ -300,6 +302,11 @@ class SimNode(Node):
         return msg
 
     # --- services ---------------------------------------------------------------------------
+    def _reset_gap(self) -> int:
+        """Ticks a reset skips: ``RESET_GAP`` s, and more than a second in any case."""
+        period = self.params.control_period
+        return max(round(RESET_GAP / period), round(1.0 / period) + 2)
+
     def on_reset(self, request: ResetSimulation.Request,
                  response: ResetSimulation.Response) -> ResetSimulation.Response:
         pose = None
@@ -311,12 +318,10 @@ class SimNode(Node):
                 return response
             yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
             pose = (p.x, p.y, yaw)
-        period = self.params.control_period
-        gap = max(round(RESET_GAP / period), round(1.0 / period) + 2)  # > 1 s in any case
         try:
             self.sim.reset(world=request.world or None, keyframe=request.keyframe or None,
                            base_pose=pose, seed=request.seed or None,
-                           start_tick=self.sim.tick + gap)
+                           start_tick=self.sim.tick + self._reset_gap())
         except (ValueError, OSError) as error:
             response.success, response.message = False, str(error)
             return response

@@ -111,6 +111,8 @@ class _Monitor:
             self.sim_time, self.last_tick_wall = t, now
 
     def _on_status(self, msg: SimStatus) -> None:
+        if self.status is not None and msg.tick == self.status.tick:
+            return  # a lockstep resend of the same tick's status: counted once
         self.status = msg
         self.status_count += 1
         for pair in msg.contacts:

@@ -215,3 +215,27 @@ def test_bag_reader_decodes_our_types(tmp_path):
     assert data.walking.zmp_reference[:, 0] == pytest.approx(0.01 * np.arange(5))
     assert data.walking.zmp_measured[:, 1] == pytest.approx(np.full(5, -0.02))
     assert data.walking.com[:, 2] == pytest.approx(np.full(5, 0.26))
+
+
+def test_a_bag_without_the_report_topics_gives_empty_tracks(tmp_path):
+    """rosbags reads every topic when given no connections: a /clock-only bag raised KeyError."""
+    from rclpy.serialization import serialize_message
+    from rosgraph_msgs.msg import Clock
+
+    definition = TypeDefinitions().get("rosgraph_msgs/msg/Clock")
+    spec = TopicSpec("/clock", definition.name, definition.text, definition.type_hash)
+    write_bag(tmp_path / "bag", [spec], [("/clock", 1_000, serialize_message(Clock()))])
+    data = load_run_data(tmp_path / "bag")
+    assert len(data.truth) == len(data.odometry) == len(data.walking) == 0
+
+
+def test_a_resent_status_is_counted_once():
+    from nao_bringup.orchestrator.mission import _Monitor
+    from nao_msgs.msg import SimStatus
+
+    monitor = _Monitor.__new__(_Monitor)  # only the status bookkeeping, no node
+    monitor.status, monitor.status_count, monitor.contacts = None, 0, {}
+    first = SimStatus(tick=10, sim_time=0.1, contacts=["a|b"])
+    for msg in (first, first, SimStatus(tick=20, sim_time=0.2, contacts=["a|b"])):
+        monitor._on_status(msg)
+    assert monitor.status_count == 2 and monitor.contacts["a|b"] == [0.1, 0.2, 2]

@@ -38,6 +38,7 @@ def test_shipped_params_files_match_the_dataclasses():
     ({"timestep": float("nan")}, "timestep must be a positive number"),
     ({"control_period": float("nan")}, "control_period must be a positive multiple"),
     ({"control_period": 0.003}, "control_period must be a positive multiple"),
+    ({"seed": -1}, "seed must be an integer >= 0"),
 ])
 def test_bad_sim_params_are_refused_by_name(fields, reason):
     with pytest.raises(ValueError, match=reason):
