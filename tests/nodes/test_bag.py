@@ -79,6 +79,13 @@ class Proc:
         self._thread.join(timeout=5)
         return code
 
+    def kill_if_running(self) -> None:
+        """SIGKILL (after a SIGCONT, for a stopped one) if it has not exited: the clean-up of a
+        failed test, so that no process outlives it."""
+        if self.popen.poll() is None:
+            self.popen.send_signal(signal.SIGCONT)
+            self.popen.kill()
+
 
 def nao(*args: str, cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.run([*NAO, *args], cwd=cwd, env=ENV, capture_output=True, text=True,
@@ -123,8 +130,7 @@ def recording(tmp_path_factory):
                  "E": recorders["E"].stop()}
     finally:
         for proc in (*recorders.values(), publisher):
-            if proc.popen.poll() is None:
-                proc.popen.kill()
+            proc.kill_if_running()
     with (cwd / "pub.pkl").open("rb") as f:
         published = pickle.load(f)
     return {"cwd": cwd, "published": published, "codes": codes,
@@ -249,8 +255,8 @@ def test_play_is_byte_identical_latched_and_publishes_clock(recording, tmp_path)
         assert player.stop(signal.SIGINT) == 0, player.output
     finally:
         for proc in (listener, player, late):
-            if proc is not None and proc.popen.poll() is None:
-                proc.popen.kill()
+            if proc is not None:
+                proc.kill_if_running()
     assert "Traceback" not in player.output, player.output
     with (tmp_path / "l1.pkl").open("rb") as f:
         first = pickle.load(f)
@@ -321,9 +327,7 @@ def test_sim_time_stamps_stay_with_the_clock_when_the_recorder_is_starved(tmp_pa
         assert recorder.stop(signal.SIGINT) == 0, recorder.output
     finally:
         for proc in (recorder, publisher):
-            if proc.popen.poll() is None:
-                proc.popen.send_signal(signal.SIGCONT)
-                proc.popen.kill()
+            proc.kill_if_running()
     lags = []
     with Reader(tmp_path / "S") as reader:
         for connection, log_time, data in reader.messages():
@@ -347,8 +351,7 @@ def test_sim_time_recording_holds_messages_until_the_first_clock(tmp_path):
         assert recorder.stop(signal.SIGINT) == 0, recorder.output
     finally:
         for proc in (recorder, publisher):
-            if proc.popen.poll() is None:
-                proc.popen.kill()
+            proc.kill_if_running()
     stamps: dict[str, list[int]] = {}
     with Reader(tmp_path / "L") as reader:
         for connection, log_time, _ in reader.messages():

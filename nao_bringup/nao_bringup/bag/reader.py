@@ -52,7 +52,7 @@ def open_bag(path: str | Path) -> Iterator[Reader]:
         reader = Reader(path)
         reader.open()
     except Exception as error:  # rosbags raises ReaderError, KeyError, struct/YAML errors...
-        detail = str(error).strip().splitlines()[0] if str(error).strip() else ""
+        detail = _first_line(error)
         if not isinstance(error, (ReaderError, OSError)):
             detail = f"{type(error).__name__} {detail}".strip()
         raise BagError(f"cannot read bag '{path}': {detail}") from None
@@ -60,6 +60,11 @@ def open_bag(path: str | Path) -> Iterator[Reader]:
         yield reader
     finally:
         reader.close()
+
+
+def _first_line(error: Exception) -> str:
+    text = str(error).strip()
+    return text.splitlines()[0] if text else ""
 
 
 def iter_messages(reader: Reader, **selection) -> Iterator[tuple]:
@@ -78,7 +83,7 @@ def iter_messages(reader: Reader, **selection) -> Iterator[tuple]:
         raise
     except Exception as error:  # zstd, struct, CRC, rosbags' own errors
         where = "at its start" if last is None else f"after t = {last / 1e9:.9f} s"
-        detail = str(error).strip().splitlines()[0] if str(error).strip() else ""
+        detail = _first_line(error)
         raise BagError(f"bag '{reader.path}' is corrupt {where} ({type(error).__name__}"
                        f"{': ' + detail if detail else ''}); `nao bag reindex` recovers "
                        "the readable part") from None

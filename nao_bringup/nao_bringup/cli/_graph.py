@@ -13,6 +13,7 @@ rclpy is imported lazily, so that ``nao --help`` and argument errors stay fast.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import secrets
 import time
@@ -258,6 +259,22 @@ def print_types(types: list[str], what: str, name: str, timeout: float) -> int:
     for type_name in types:
         print(type_name)
     return 0
+
+
+def positive_number(text: str) -> float:
+    """argparse type: a finite number > 0."""
+    value = float(text)
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return value
+
+
+def non_negative_number(text: str) -> float:
+    """argparse type: a finite number >= 0."""
+    value = float(text)
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text}")
+    return value
 
 
 def run_with_node(verb: str, body: Callable[[CliSession], int | None],

@@ -8,10 +8,11 @@ The syntax follows ``ros2 bag``; see docs/bags.md. The bag logic is in
 from __future__ import annotations
 
 import argparse
-import math
 import re
 import time
 from pathlib import Path
+
+from nao_bringup.cli._graph import non_negative_number, positive_number
 
 DEFAULT_CLOCK_HZ = 40.0  # ros2 bag play --clock default
 
@@ -20,20 +21,6 @@ def _error(message: str):
     from nao_bringup.cli.main import CliError
 
     return CliError(message)
-
-
-def _positive(text: str) -> float:
-    value = float(text)
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
-    return value
-
-
-def _non_negative(text: str) -> float:
-    value = float(text)
-    if not (math.isfinite(value) and value >= 0):
-        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text}")
-    return value
 
 
 def _overrides(path: str | None) -> dict:
@@ -103,12 +90,12 @@ def _add_record(subparsers) -> None:
                              "replacing the subscription QoS of those topics")
     parser.add_argument("--use-sim-time", action="store_true",
                         help="stamp messages with /clock time instead of system time")
-    parser.add_argument("--max-duration", type=_positive, metavar="SEC",
+    parser.add_argument("--max-duration", type=positive_number, metavar="SEC",
                         help="stop recording after SEC seconds")
     parser.add_argument("--max-cache-size", type=int, default=DEFAULT_CHUNK_SIZE,
                         metavar="BYTES", help="size at which a chunk is written to disk "
                                               f"(default {DEFAULT_CHUNK_SIZE})")
-    parser.add_argument("--flush-interval", type=_positive, default=DEFAULT_FLUSH_INTERVAL,
+    parser.add_argument("--flush-interval", type=positive_number, default=DEFAULT_FLUSH_INTERVAL,
                         metavar="SEC", help="write a chunk to disk when its first message "
                                             f"is SEC old (default {DEFAULT_FLUSH_INTERVAL}); "
                                             "bounds what a crash loses")
@@ -162,21 +149,21 @@ def _add_play(subparsers) -> None:
     parser.add_argument("bag_path", help="bag directory (or .mcap file)")
     parser.add_argument("-s", "--storage", choices=["mcap"], default="mcap",
                         help="storage format (only mcap)")
-    parser.add_argument("-r", "--rate", type=_positive, default=1.0,
+    parser.add_argument("-r", "--rate", type=positive_number, default=1.0,
                         help="playback speed factor (default 1.0)")
     parser.add_argument("-l", "--loop", action="store_true", help="play the bag repeatedly")
-    parser.add_argument("--start-offset", type=_non_negative, default=0.0, metavar="SEC",
+    parser.add_argument("--start-offset", type=non_negative_number, default=0.0, metavar="SEC",
                         help="start SEC seconds after the first message")
     parser.add_argument("--topics", nargs="+", metavar="TOPIC", help="play only these topics")
-    parser.add_argument("--clock", type=_positive, nargs="?", const=DEFAULT_CLOCK_HZ,
+    parser.add_argument("--clock", type=positive_number, nargs="?", const=DEFAULT_CLOCK_HZ,
                         metavar="HZ", help="publish /clock (bag time) at HZ "
                                            f"(default {DEFAULT_CLOCK_HZ:g})")
     parser.add_argument("--qos-profile-overrides-path", dest="qos_overrides", metavar="FILE",
                         help="YAML {topic: {reliability: ..., durability: ..., ...}} "
                              "replacing the recorded QoS of those topics")
-    parser.add_argument("-d", "--delay", type=_non_negative, default=0.0, metavar="SEC",
+    parser.add_argument("-d", "--delay", type=non_negative_number, default=0.0, metavar="SEC",
                         help="sleep SEC seconds before playing")
-    parser.add_argument("--wait-for-subscribers", type=_non_negative, nargs="?", const=10.0,
+    parser.add_argument("--wait-for-subscribers", type=non_negative_number, nargs="?", const=10.0,
                         default=0.0, metavar="TIMEOUT",
                         help="before playing, wait up to TIMEOUT s (default 10) until every "
                              "played topic has a subscriber")

@@ -6,6 +6,7 @@ import argparse
 
 from nao_bringup.cli import _graph
 from nao_bringup.cli._graph import CliSession, cli_error
+from nao_bringup.interfaces import type_name_of
 from nao_bringup.message_yaml import (
     MessageYamlError,
     message_from_dict,
@@ -108,7 +109,7 @@ def _call(args: argparse.Namespace) -> int:
             remaining = max(0.0, args.timeout - NOTICE_AFTER)
             if not client.wait_for_service(timeout_sec=remaining):
                 # the graph lists our own client too: any other type is a server's
-                ours = f"{srv_type.__module__.split('.')[0]}/srv/{srv_type.__name__}"
+                ours = type_name_of(srv_type)
                 other = [t for t in session.services().get(service, []) if t != ours]
                 if other:
                     raise cli_error(f"service '{service}' is {', '.join(other)}, not "

@@ -8,20 +8,14 @@ SIGTERM), 1 if the file is invalid, the system failed to come up, or a required 
 from __future__ import annotations
 
 import argparse
-import math
 import shlex
 import sys
 from typing import TYPE_CHECKING
 
+from nao_bringup.cli._graph import non_negative_number
+
 if TYPE_CHECKING:
     from nao_bringup.system_file import SystemSpec
-
-
-def _seconds(text: str) -> float:
-    value = float(text)
-    if not (math.isfinite(value) and value >= 0):
-        raise argparse.ArgumentTypeError(f"must be a finite number of seconds >= 0, got {text}")
-    return value
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -32,9 +26,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("system", help="system file, package:// URI or shipped system name")
     parser.add_argument("--log-dir", help="directory for <node>.log files "
                         "(default: the file's log_dir, else ~/.ros/log/nao_up/<name>_<time>)")
-    parser.add_argument("--sigterm-timeout", type=_seconds, metavar="SEC",
+    parser.add_argument("--sigterm-timeout", type=non_negative_number, metavar="SEC",
                         help="seconds from SIGINT to SIGTERM at shutdown (default: file or 5)")
-    parser.add_argument("--sigkill-timeout", type=_seconds, metavar="SEC",
+    parser.add_argument("--sigkill-timeout", type=non_negative_number, metavar="SEC",
                         help="seconds from SIGTERM to SIGKILL at shutdown (default: file or 5)")
     parser.add_argument("-q", "--quiet", action="store_true",
                         help="do not echo node output (it still goes to the log files)")

@@ -213,9 +213,9 @@ def plan_message(plan: WalkPlan, frame: str) -> FootstepPlan:
 
 def mission_system(mission: Mission, run_dir: Path, spec: SystemSpec | None = None
                    ) -> SystemSpec:
-    """The mission's system file, with the world set on the simulator and a bag recorder."""
+    """The mission's system file, with the world set on the simulator and a bag recorder (a
+    system :func:`check_system` accepted: it has the simulator)."""
     spec = spec or load_system_file(mission.system)
-    check_system(mission, spec.name, {n.name for n in spec.nodes})
     sim = spec.node(SIM_NODE)
     overrides = {"world": mission.world}
     if mission.record:

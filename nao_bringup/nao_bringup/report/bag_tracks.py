@@ -42,7 +42,7 @@ def load_run_data(bag: str | Path) -> RunData:
     with open_bag(bag) as reader:
         connections = [c for c in reader.connections if c.topic in TOPICS]
         if not connections:  # rosbags reads every topic when given no connections
-            return RunData(_track([]), _track([]), WalkingTrace.empty())
+            return RunData(Track.empty(), Track.empty(), WalkingTrace.empty())
         store = get_typestore(Stores.ROS2_JAZZY)
         types: dict = {}
         for connection in connections:
