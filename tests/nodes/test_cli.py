@@ -175,7 +175,7 @@ def test_topic_hz_and_bw_report_rate_and_bandwidth(talker):
     hz, bw = ok_all(("topic", "hz", "/chatter", "--count", "2"),
                     ("topic", "bw", "/foot_pressure", "--count", "2"))
     rates = [float(m) for m in re.findall(r"^average rate: ([0-9.]+)$", hz, re.MULTILINE)]
-    assert rates, hz
+    assert len(rates) == 2, hz  # --count counts reports of a rate
     assert 0.5 * TALKER_RATE_HZ < rates[-1] < 1.5 * TALKER_RATE_HZ
     assert bw.startswith("Subscribed to [/foot_pressure]\n")
     reports = re.findall(r"^([0-9.]+) (B|KB)/s from (\d+) messages$", bw, re.MULTILINE)
@@ -184,6 +184,14 @@ def test_topic_hz_and_bw_report_rate_and_bandwidth(talker):
     bytes_per_second = float(value) * (1000 if unit == "KB" else 1)
     # FootPressure in CDR is well over 100 bytes, at 20 Hz: at least 1 KB/s.
     assert int(count) >= 2 and bytes_per_second > 1000
+
+
+def test_topic_hz_of_a_silent_topic_ends_with_an_error(talker):
+    # without --count it measured for ever; now no first message within --timeout ends it
+    result = nao("topic", "hz", "/silent", "--timeout", "3", timeout=30)
+    assert result.returncode == 1, result.stdout
+    assert "no message received on '/silent'" in result.stderr
+    assert "Traceback" not in result.stderr
 
 
 def test_topic_echo_stops_cleanly_on_sigint(talker):
@@ -239,7 +247,8 @@ def test_service_call_set_bool(talker):
 
 
 def test_service_call_with_the_wrong_type_names_the_right_one(talker):
-    result = nao("service", "call", "/set_flag", "std_srvs/srv/Trigger", "--timeout", "3")
+    # the answer comes as soon as the service is discovered (which can take 8 s under load)
+    result = nao("service", "call", "/set_flag", "std_srvs/srv/Trigger", "--timeout", "15")
     assert result.returncode != 0
     assert "service '/set_flag' is std_srvs/srv/SetBool, not std_srvs/srv/Trigger" in \
         result.stderr, result.stderr

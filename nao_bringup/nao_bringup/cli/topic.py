@@ -133,10 +133,11 @@ def _add_timeout(parser: argparse.ArgumentParser, what: str) -> None:
 
 def _add_bounds(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--timeout", type=float, default=_graph.DEFAULT_TIMEOUT,
-                        help="seconds to wait for the topic to appear "
-                             f"(default {_graph.DEFAULT_TIMEOUT:g})")
+                        help="seconds to wait for the topic to appear, then for its first "
+                             f"message (default {_graph.DEFAULT_TIMEOUT:g})")
     parser.add_argument("-n", "--count", type=int, default=None, metavar="N",
-                        help="exit after N reports (one a second)")
+                        help="exit after N reports of a rate (one a second at most; the "
+                             "seconds before a topic's first messages do not count)")
     parser.add_argument("--duration", type=float, default=None,
                         help="exit after this many seconds of measuring")
 
@@ -406,7 +407,11 @@ def rclpy_ok() -> bool:
 
 
 def _measure(args: argparse.Namespace, on_message: Any, report: Any, name: str) -> int:
-    """Run a raw subscription on the topic, calling ``report()`` once a second."""
+    """Run a raw subscription on the topic, calling ``report()`` once a second.
+
+    ``report()`` returns whether it could report a rate; ``--count`` counts only those, and
+    no message within ``--timeout`` of subscribing is an error (a topic can exist, with a
+    publisher, and publish nothing)."""
     if args.message_type:
         _graph.message_class(args.message_type)
     if args.count is not None and args.count <= 0:
@@ -434,15 +439,17 @@ def _measure(args: argparse.Namespace, on_message: Any, report: Any, name: str) 
         reports = 0
         while True:
             session.spin_for(1.0)
-            report()
+            reports += bool(report())
             sys.stdout.flush()
-            reports += 1
             if args.count is not None and reports >= args.count:
                 break
-            if args.duration is not None and time.monotonic() - start >= args.duration:
+            elapsed = time.monotonic() - start
+            if args.duration is not None and elapsed >= args.duration:
+                break
+            if received[0] == 0 and elapsed >= args.timeout:
                 break
         if received[0] == 0:
-            raise cli_error(f"no message received on '{topic}'")
+            raise cli_error(f"no message received on '{topic}' in {elapsed:.0f} s")
         return 0
 
     return _graph.run_with_node("topic", body)
@@ -457,10 +464,10 @@ def _hz(args: argparse.Namespace) -> int:
         times.append(stamp)
         total[0] += 1
 
-    def report() -> None:
+    def report() -> bool:
         if total[0] == reported[0] or len(times) < 2:
             print("no new messages")
-            return
+            return False
         reported[0] = total[0]
         intervals = [b - a for a, b in zip(list(times)[:-1], list(times)[1:], strict=True)]
         mean = sum(intervals) / len(intervals)
@@ -469,6 +476,7 @@ def _hz(args: argparse.Namespace) -> int:
         print(f"average rate: {rate:.3f}\n"
               f"\tmin: {min(intervals):.3f}s max: {max(intervals):.3f}s "
               f"std dev: {std:.5f}s window: {len(intervals) + 1}")
+        return True
 
     return _measure(args, on_message, report, "hz")
 
@@ -486,10 +494,10 @@ def _bw(args: argparse.Namespace) -> int:
     def on_message(stamp: float, size: int) -> None:
         samples.append((stamp, size))
 
-    def report() -> None:
+    def report() -> bool:
         if len(samples) < 2:
             print("no new messages" if not samples else "waiting for more messages")
-            return
+            return False
         span = time.monotonic() - samples[0][0]
         sizes = [size for _, size in samples]
         rate = sum(sizes) / span if span > 0 else 0.0
@@ -497,5 +505,6 @@ def _bw(args: argparse.Namespace) -> int:
         print(f"{_format_bytes(rate)}/s from {len(sizes)} messages\n"
               f"\tMessage size mean: {_format_bytes(mean)} min: {_format_bytes(min(sizes))} "
               f"max: {_format_bytes(max(sizes))}")
+        return True
 
     return _measure(args, on_message, report, "bw")

@@ -33,6 +33,7 @@ class CliTalker(Node):
         self.declare_parameter("nested.depth", 7)
         self.chatter = self.create_publisher(String, "chatter", 10)
         self.pressure = self.create_publisher(FootPressure, "foot_pressure", 10)
+        self.silent = self.create_publisher(String, "silent", 10)  # never publishes
         self.create_service(SetBool, "set_flag", self.on_set_flag)
         self.create_service(BasicTypes, "basic_types", self.on_basic_types)
         self.count = 0
