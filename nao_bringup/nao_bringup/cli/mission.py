@@ -2,7 +2,7 @@
 
 MISSION is a mission file or the name of a shipped one (default: ``default``, which stands,
 walks a 2 m course with a turn and stands again; ``stand`` only stands; ``office`` plans and
-walks through a doorway of the office and back). The run folder (bag,
+walks through a doorway of the office and across the room). The run folder (bag,
 logs, scene.png, path.png and zmp_com.png for walks, report.md) is printed at the end; the exit
 code is 0 only when every step succeeded without a fall.
 """
