@@ -31,8 +31,9 @@ from nao_bringup.bag.typedefs import TypeDefinitions
 HELPERS = Path(__file__).parent / "helpers"
 NAO = [sys.executable, "-m", "nao_bringup.cli.main"]
 TIMEOUT = 60.0  # failure guard only
-# A domain of our own (above the 1-100 conftest draws from), shared by all our processes.
-ENV = {**os.environ, "ROS_DOMAIN_ID": str(random.SystemRandom().randint(101, 200)),
+# A domain of our own (201-232, above the 1-200 conftest draws from), shared by all our
+# processes.
+ENV = {**os.environ, "ROS_DOMAIN_ID": str(random.SystemRandom().randint(201, 232)),
        "PYTHONUNBUFFERED": "1"}
 TYPES = {"/tf_static": "tf2_msgs/msg/TFMessage",
          "/bag_test/foot_pressure": "nao_msgs/msg/FootPressure",

@@ -67,7 +67,10 @@ def test_plan_in_the_office_and_walk_it_without_touching_anything(ros_node, tmp_
         result_future = handle.get_result_async()
         assert ros_node.spin_until(result_future.done, 240.0), "the walk did not finish"
         result = result_future.result().result
-        ros_node.spin_until(lambda: False, 1.0)  # the last status messages
+        # the statuses up to the walk's last tick (their contacts cover every tick before)
+        stamp = states[-1].header.stamp
+        finished = stamp.sec + stamp.nanosec * 1e-9 + 0.5
+        assert ros_node.spin_until(lambda: statuses[-1].sim_time >= finished, 30.0)
 
     touched = {pair for s in statuses for pair in s.contacts
                if obstacles & set(pair.split("|"))}

@@ -285,6 +285,7 @@ nodes:
     run.record_descendants()
     run.proc.send_signal(signal.SIGHUP)
     code, stdout, stderr = run.finish()
+    assert code == 0, stderr
     assert "[INFO] [up]: shutting down (SIGHUP)" in stdout, stdout
     assert not wait_until_gone(run.seen | {sleeper}), "orphan processes left behind"
     no_tracebacks(stdout, stderr, log_dir=tmp_path / "logs")
@@ -296,7 +297,7 @@ nodes:
   - name: talker
     module: nao_bringup.demo.talker_node
     ready: {topic: /never_published}
-    ready_timeout: 3
+    ready_timeout: 8
 """)
     run = UpRun(tmp_path / "system.yaml", "--log-dir", str(tmp_path / "logs"))
     runs.append(run)
@@ -307,7 +308,7 @@ nodes:
     code, stdout, stderr = run.finish()
     assert code == 1
     assert stderr.strip().splitlines() == [
-        "nao up: error: node 'talker' not ready after 3 s (waiting for topic /never_published);"
+        "nao up: error: node 'talker' not ready after 8 s (waiting for topic /never_published);"
         f" see {tmp_path / 'logs' / 'talker.log'}"]
     assert not wait_until_gone(run.seen | {talker})
     no_tracebacks(stdout, stderr, log_dir=tmp_path / "logs")

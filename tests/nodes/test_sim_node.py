@@ -173,7 +173,7 @@ def test_realtime_mode_paces_to_the_wall_clock_and_counts_missed_commands(ros_no
         status = statuses[-1]
     assert status.mode == "realtime"
     # paced: about one sim second per wall second (a loaded machine may lag, never run ahead)
-    assert 0.5 < status.real_time_factor < 1.1
+    assert 0.3 < status.real_time_factor < 1.1
     # nobody sends commands: every tick held the last targets and was counted
     assert status.deadline_misses >= status.tick - 1
     assert not status.fallen

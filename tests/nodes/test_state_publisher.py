@@ -168,12 +168,14 @@ def test_partial_and_bad_joint_states(publisher: subprocess.Popen[str], probe: P
     for _ in range(5):
         probe.joints.publish(nan)
         probe.executor.spin_once(timeout_sec=0.05)
-    assert probe.tf_with_stamp(6) is None  # dropped, not kept as the knee's last angle
     assert publisher.poll() is None
 
     rest = {n: 0.1 for n in JOINT_NAMES if n not in ("LHipYawPitch", "RHipYawPitch")}
     tree = _tree([probe.exchange(probe.joint_state(rest, 2003))])
     assert len(tree) == len(LINKS) - 1  # remembered joints stay published
+    # /tf arrives in order: a transform of the NaN message (stamp 6) would have come by now
+    assert probe.tf_with_stamp(6) is None  # dropped, not kept as the knee's last angle
+    assert probe.tf_with_stamp(5) is None
     assert all(np.isfinite(pose.homogeneous).all() for _, pose in tree.values())
 
     publisher.send_signal(signal.SIGINT)

@@ -28,6 +28,11 @@ QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 
 
 
+def yaw_of(q) -> float:
+    """Yaw [rad] of a geometry_msgs quaternion (z-y-x Euler angles)."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
 def wait_until(condition, timeout: float) -> bool:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline and not condition():
@@ -82,10 +87,13 @@ def test_walk_one_metre_through_the_action(ros_node, tmp_path):
     steps = velocity_plan(left, right, VelocityCommand(0.1), count, step_time, 0.1,
                           params.limits)
     with system(tmp_path):
-        assert wait_until(lambda: client.server_is_ready() and states and truths, 60.0)
+        assert wait_until(lambda: client.server_is_ready() and states and truths and odoms,
+                          60.0)
         # Let the blend into the walking posture finish (2 s of sim time).
         assert wait_until(lambda: states[-1].header.stamp.sec >= 2, 60.0)
         start = truths[-1].pose.pose.position
+        start_yaw = yaw_of(truths[-1].pose.pose.orientation)
+        odom_start = odoms[-1].pose.pose
 
         # Malformed plans are refused with a reason, the robot keeps standing.
         feedback: list = []
@@ -108,7 +116,7 @@ def test_walk_one_metre_through_the_action(ros_node, tmp_path):
         assert wait_until(lambda: truths[-1].header.stamp.sec >= finished
                           and odoms[-1].header.stamp.sec >= finished, 30.0)
         end = truths[-1].pose.pose.position
-        assert wait_until(lambda: statuses, 5.0)
+        assert wait_until(lambda: statuses and statuses[-1].sim_time >= finished, 30.0)
         assert not any(s.fallen for s in statuses)
     distance = math.hypot(end.x - start.x, end.y - start.y)
     assert distance > 0.95, f"walked only {distance:.2f} m"
@@ -117,11 +125,15 @@ def test_walk_one_metre_through_the_action(ros_node, tmp_path):
     indices = [f.feedback.current_step for f in feedback]
     assert max(indices) >= len(steps) - 2 and indices == sorted(indices)
     assert {s.phase for s in states} >= {0, 1, 2} and states[-1].phase == PHASE_STANDING
-    # Leg odometry followed the ground truth within 5 % of the distance.
+    # Leg odometry followed the ground truth within 5 % of the distance: the displacement
+    # since the start as a vector (direction included), the truth's turned into odom.
     odom = odoms[-1].pose.pose.position
     assert odoms[-1].header.frame_id == "odom" and odoms[-1].child_frame_id == "base_link"
-    moved = np.array([odom.x, odom.y])
-    assert np.linalg.norm(moved) == pytest.approx(distance, abs=0.05 * distance)
+    moved = np.array([odom.x - odom_start.position.x, odom.y - odom_start.position.y])
+    turn = yaw_of(odom_start.orientation) - start_yaw
+    rotation = np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
+    truth_in_odom = rotation @ np.array([end.x - start.x, end.y - start.y])
+    assert np.linalg.norm(moved - truth_in_odom) < 0.05 * distance, (moved, truth_in_odom)
 
 
 def test_cmd_vel_walks_and_bad_velocities_stop_safely(ros_node, tmp_path):
@@ -135,10 +147,12 @@ def test_cmd_vel_walks_and_bad_velocities_stop_safely(ros_node, tmp_path):
 
     def drive(vx: float, seconds: float) -> None:
         end = states[-1].header.stamp.sec + states[-1].header.stamp.nanosec * 1e-9 + seconds
+        deadline = time.monotonic() + 60.0 + 10.0 * seconds  # wall clock: a stalled sim
         while True:
             stamp = states[-1].header.stamp
             if stamp.sec + stamp.nanosec * 1e-9 >= end:
                 return
+            assert time.monotonic() < deadline, f"sim time stuck at {stamp.sec} s"
             twist = Twist()
             twist.linear.x = vx
             pub.publish(twist)

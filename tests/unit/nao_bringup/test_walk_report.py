@@ -25,6 +25,7 @@ from nao_bringup.report.tracks import (
     yaw_from_quaternion,
 )
 from nao_bringup.report.walk_analysis import (
+    DEFAULT_CYCLE,
     align,
     compose,
     gait_cycle,
@@ -38,7 +39,7 @@ from nao_bringup.report.walk_report import measure_walks, planned_geometry, writ
 
 DT = 0.01
 WALK_START, WALK_END, END = 1.0, 11.0, 12.0  # s
-CYCLE = 0.7  # s: 0.05 s double + 0.3 s single support, twice
+CYCLE = 0.6  # s: 0.05 s double + 0.25 s single support, twice (not DEFAULT_CYCLE)
 SWAY = 0.02  # m
 TORSO_BEHIND = 0.01  # m: the torso sits behind the point between the feet
 WALKED = 1.02  # m the torso moves, against the 1.0 m the plan asks for
@@ -96,7 +97,7 @@ def test_gait_cycle_and_zmp_rms():
     assert gait_cycle(data.walking) == pytest.approx(CYCLE, abs=DT)
     assert zmp_rms(data.walking) == pytest.approx(0.005)
     standing = data.walking.between(0.0, WALK_START - DT)
-    assert zmp_rms(standing) is None and gait_cycle(standing) == 0.7
+    assert zmp_rms(standing) is None and gait_cycle(standing) == DEFAULT_CYCLE
 
 
 def test_sway_averages_out_of_the_path_length():

@@ -32,6 +32,17 @@ def test_phases_alternate_with_the_given_durations():
     assert [ph.support for ph in s.phases if ph.kind == SINGLE] == ["r", "l", "r"]
 
 
+def test_zmp_point_is_the_offset_in_the_sole_frame_with_y_inward():
+    params = GaitParams(zmp_offset_x=0.02, zmp_offset_inward=0.01)
+    s = GaitSchedule(params, 0.0, LEFT, RIGHT, [])
+    # left sole turned 90 deg: its x axis is the world's y, its inward side (-y) the world's +x
+    assert np.allclose(s.zmp_point("l", FootPose(0.1, 0.05, np.pi / 2)), [0.11, 0.07])
+    # right sole: inward is +y
+    assert np.allclose(s.zmp_point("r", FootPose(0.0, -0.05, 0.0)), [0.02, -0.04])
+    assert np.allclose(s.center(FootPose(0.0, 0.05, 0.0), FootPose(0.0, -0.05, 0.0)),
+                       [0.02, 0.0])
+
+
 def test_zmp_reference_moves_between_the_stance_points():
     s = schedule()
     before, after = s.zmp_reference(np.array([0.5, 10.0]))

@@ -90,9 +90,10 @@ def test_time_to_angle_inverts_the_solution(theta0, theta_dot0, target):
     t = pendulum.time_to_angle(target)
     assert t is not None and t >= 0.0
     assert pendulum.state(t)[0] == pytest.approx(target, abs=1e-10)
-    # It is the earliest such time: the angle was never the target before.
-    earlier = pendulum.state(np.linspace(0.0, t, 200)[:-1])[0]
-    assert np.all(np.abs(earlier - target) > 1e-9) or t == 0.0
+    # It is the earliest such time: before it the angle stays on one side of the target
+    # (a crossing in between would change the sign of the difference).
+    earlier = pendulum.state(np.linspace(0.0, t, 2000)[:-1])[0] - target
+    assert t == 0.0 or np.all(np.sign(earlier) == np.sign(theta0 - target))
 
 
 def test_time_to_angle_is_none_below_the_turning_point():
