@@ -232,19 +232,11 @@ class NaoSimulation:
 
     def step(self) -> None:
         """Advance one control period: move the servo set points toward the targets within
-        the speed limits, then run the physics substeps.
-
-        ``mj_step`` integrates after its forward pass, so it leaves the sensors, actuator
-        forces, contacts and body poses of the state one substep (2 ms) before the new qpos
-        and qvel. One more ``mj_forward`` (0.06 ms, a fifth of the five substeps) makes every
-        reading of the tick describe the same instant. It does not change the trajectory:
-        the next ``mj_step`` recomputes the same forward pass, and the solver's warm start
-        (``qacc_warmstart``) is only written when a step integrates."""
+        the speed limits, then run the physics substeps."""
         d = self.data
         max_delta = self.max_speed * self.params.control_period
         d.ctrl[:] = d.ctrl + np.clip(self.targets - d.ctrl, -max_delta, max_delta)
         mujoco.mj_step(self.model, d, nstep=self.params.substeps)
-        mujoco.mj_forward(self.model, d)
         self.tick += 1
         if d.ncon:
             self._contact_log.append(d.contact.geom[:d.ncon].copy())

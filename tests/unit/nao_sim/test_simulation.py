@@ -165,30 +165,6 @@ def test_stiffness_zero_makes_the_robot_collapse():
     assert sim.fallen() or sim.data.qpos[2] < 0.25
 
 
-def test_readings_of_a_tick_describe_its_state():
-    """IMU, FSRs, efforts, contacts and the tilt of a tick are those of the tick's qpos and
-    qvel (as joint_states and ground truth are), not of the physics step before (mj_step
-    leaves them from the forward pass that preceded its last integration)."""
-    quiet = NoiseParams(gyro_std=(0.0, 0.0, 0.0), accel_std=(0.0, 0.0, 0.0), orientation_std=0.0,
-                        fsr_std=0.0, depth_std=0.0)
-    sim = NaoSimulation(SimParams(noise=quiet))
-    m, d = sim.model, sim.data
-    sim.apply_command(list(ACTUATED_JOINT_NAMES), sim.targets, np.zeros(m.nu))  # collapse
-    fresh = mujoco.MjData(m)
-    worst = 0.0
-    for _ in range(60):
-        sim.step()
-        mujoco.mj_copyData(fresh, m, d)
-        mujoco.mj_forward(m, fresh)  # the readings of this very state
-        imu = sim.imu()
-        assert np.allclose(imu.angular_velocity, fresh.sensordata[sim._imu._gyro], atol=1e-9)
-        assert np.allclose(d.sensordata, fresh.sensordata, rtol=1e-6, atol=1e-6)
-        assert np.allclose(sim.joint_state()[2], fresh.qfrc_actuator[sim.joint_dof], atol=1e-6)
-        assert d.ncon == fresh.ncon
-        worst = max(worst, float(np.abs(fresh.sensordata[sim._imu._gyro]).max()))
-    assert worst > 0.02, "the robot must move for the test to tell the two instants apart"
-
-
 def test_reset_switches_world_and_pose_and_keeps_time():
     sim = NaoSimulation(SimParams())
     for _ in range(10):
