@@ -17,8 +17,12 @@ from nao_sim.params import DepthParams, NoiseParams
 
 FSR_NAMES = {"left": ("LFsrFL", "LFsrFR", "LFsrRL", "LFsrRR"),
              "right": ("RFsrFL", "RFsrFR", "RFsrRL", "RFsrRR")}
-"""MJCF touch sensors (and ``<name>_frame`` sites) per foot, in nao_msgs/FootPressure order."""
+"""FSRs per foot (MJCF ``<name>_frame`` sites, and ``touch`` sensors over the sole's corners that
+the simulator does not read), in nao_msgs/FootPressure order."""
 SOLE_SITES = {"left": "l_sole", "right": "r_sole"}
+FOOT_GEOMS = {"left": "l_foot", "right": "r_foot"}  # the feet's collision boxes
+SOLE_ZONE = 0.005  # m: contacts this close to the sole plane load the FSRs (the FSR boxes' half
+# height in the MJCF)
 CONTACT_THRESHOLD = 1.0  # N; a foot with less total force is "not in contact"
 DEPTH_SITE = "CameraDepth_optical_frame"
 DEPTH_GEOM_GROUPS = np.array([1, 1, 0, 1, 0, 0], dtype=np.uint8)  # world, -, robot collision
@@ -88,25 +92,92 @@ def _sensor_slice(model: mujoco.MjModel, name: str) -> slice:
 
 
 class FootPressureSensor:
-    """FSR forces from MuJoCo touch sensors (normal contact force inside each FSR's site box;
-    the four boxes tile the sole), with noise, clipped at 0. The CoP of a foot is the
-    force-weighted mean of its FSR positions in the sole frame, as the NAO computes it."""
+    """The 8 FSRs as load cells under a rigid sole plate, with noise, clipped at 0.
+
+    Every contact of a foot's collision box whose point lies in its sole plane (within
+    ``SOLE_ZONE`` of it, inside the sole's outline) loads the foot's four FSRs with its normal
+    force (``mj_contactForce``), shared by bilinear weights over the rectangle of the FSR
+    positions (a point outside it is first moved to its nearest point): a force at an FSR
+    loads only that FSR, one between them all four, and the shares sum to the force, as a
+    stiff sole plate resting on four sensors does. The FSR boxes of the MJCF (its ``touch``
+    sensors) cover only the sole's corners, so a contact under the middle of the sole (a bar,
+    a step's edge) would read nothing; on flat ground, where the contacts are the sole's
+    corners, both give the same forces. The CoP of a foot is the force-weighted mean of its
+    FSR positions in the sole frame, as the NAO computes it.
+    """
 
     def __init__(self, model: mujoco.MjModel, noise: NoiseParams) -> None:
         self._std = noise.fsr_std
-        # touch sensor addresses, left foot then right foot, in FSR_NAMES order
-        self._address = np.array([int(model.sensor(n).adr[0])
-                                  for side in ("left", "right") for n in FSR_NAMES[side]])
         self._positions = (fsr_positions(model, "left"), fsr_positions(model, "right"))
+        self._sole = np.array([model.site(SOLE_SITES[side]).id for side in ("left", "right")])
+        # (x_min, y_min, x_max, y_max) of each sole, grown by SOLE_ZONE
+        self._outline = [_sole_outline(model, FOOT_GEOMS[side], SOLE_SITES[side])
+                         for side in ("left", "right")]
+        # FSR rectangle per foot: x of the front and rear pairs, y of the left and right pairs
+        # (FSR_NAMES order: FL, FR, RL, RR)
+        self._rect = [tuple(float(v) for v in (q[0:2, 0].mean(), q[2:4, 0].mean(),
+                                               q[0::2, 1].mean(), q[1::2, 1].mean()))
+                      for q in self._positions]
+        self._elliptic = model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+        self._foot_of = {int(model.geom(FOOT_GEOMS[side]).id): k
+                         for k, side in enumerate(("left", "right"))}
+        self._model = model
+        self._force = np.zeros(6)
 
     def read(self, data: mujoco.MjData, rng: np.random.Generator) -> PressureReading:
         """One reading; draws 8 standard normals (left foot, then right) when enabled."""
-        forces = data.sensordata[self._address]
+        forces = [0.0] * 8
+        n = data.ncon
+        if n:  # scalar Python: a handful of contacts, where small numpy calls cost more
+            contact = data.contact
+            points = contact.pos[:n].tolist()
+            efc = contact.efc_address[:n].tolist()
+            frames = [(data.site_xpos[site].tolist(), data.site_xmat[site].tolist())
+                      for site in self._sole]
+            for i, (g1, g2) in enumerate(contact.geom[:n].tolist()):
+                foot = self._foot_of.get(g1, self._foot_of.get(g2))
+                if foot is None:
+                    continue
+                (ox, oy, oz), r = frames[foot]
+                dx, dy, dz = points[i][0] - ox, points[i][1] - oy, points[i][2] - oz
+                x = r[0] * dx + r[3] * dy + r[6] * dz  # the point in the sole frame
+                y = r[1] * dx + r[4] * dy + r[7] * dz
+                z = r[2] * dx + r[5] * dy + r[8] * dz
+                x_min, y_min, x_max, y_max = self._outline[foot]
+                if not (abs(z) <= SOLE_ZONE and x_min <= x <= x_max and y_min <= y <= y_max):
+                    continue  # the foot's side or top, not its sole
+                normal = self._normal_force(data, i, efc[i])
+                front, rear, left, right = self._rect[foot]
+                u = min(max((x - rear) / (front - rear), 0.0), 1.0)  # 1 at the front pair
+                v = min(max((y - right) / (left - right), 0.0), 1.0)  # 1 at the left pair
+                k = 4 * foot
+                forces[k] += normal * u * v  # FL
+                forces[k + 1] += normal * u * (1.0 - v)  # FR
+                forces[k + 2] += normal * (1.0 - u) * v  # RL
+                forces[k + 3] += normal * (1.0 - u) * (1.0 - v)  # RR
+        forces = np.array(forces)
         if self._std > 0:
             forces = np.maximum(forces + self._std * rng.standard_normal(8), 0.0)
         left, right = forces[:4], forces[4:]
         return PressureReading(left, right, _cop(left, self._positions[0]),
                                _cop(right, self._positions[1]))
+
+    def _normal_force(self, data: mujoco.MjData, i: int, efc_address: int) -> float:
+        """Normal force [N] of contact ``i``: with elliptic friction cones its first
+        constraint row (none for a contact beyond its margin: 0)."""
+        if self._elliptic:
+            return float(data.efc_force[efc_address]) if efc_address >= 0 else 0.0
+        mujoco.mj_contactForce(self._model, data, i, self._force)
+        return float(self._force[0])
+
+
+def _sole_outline(model: mujoco.MjModel, geom: str, sole: str) -> tuple[float, ...]:
+    """(x_min, y_min, x_max, y_max) [m] of a foot's collision box in its sole frame, grown by
+    ``SOLE_ZONE`` (the box and the sole site share the foot body; the box is not rotated)."""
+    g, site = model.geom(geom), model.site(sole)
+    centre = g.pos[:2] - site.pos[:2]
+    half = g.size[:2] + SOLE_ZONE
+    return tuple(float(v) for v in (*(centre - half), *(centre + half)))
 
 
 def _cop(forces: np.ndarray, positions: np.ndarray) -> np.ndarray:

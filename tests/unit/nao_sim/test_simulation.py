@@ -165,6 +165,35 @@ def test_stiffness_zero_makes_the_robot_collapse():
     assert sim.fallen() or sim.data.qpos[2] < 0.25
 
 
+def test_fsrs_feel_a_bar_under_the_middle_of_the_sole(tmp_path):
+    """Standing on two bars, one under the heels, one under the middle of the soles (between
+    the FSRs' corners): the FSRs carry the robot's weight, as load cells under a stiff sole
+    plate do, and each foot's CoP lies between the bars."""
+    world = tmp_path / "bars.yaml"
+    world.write_text(
+        "name: bars\ngeoms:\n"
+        "  - {name: heel_bar, type: box, pos: [-0.04, 0.0, 0.005], size: [0.01, 0.3, 0.005]}\n"
+        "  - {name: mid_bar, type: box, pos: [0.015, 0.0, 0.005], size: [0.01, 0.3, 0.005]}\n")
+    sim = NaoSimulation(SimParams(world=str(world)))
+    sim.data.qpos[2] += 0.012  # the feet 2 mm above the bars, which are 1 cm high
+    mujoco.mj_forward(sim.model, sim.data)
+    totals, cops = [], []
+    for tick in range(300):
+        sim.step()
+        if tick >= 200:
+            reading = sim.foot_pressure()
+            totals.append(reading.left_total + reading.right_total)
+            cops.append((reading.left_cop[0], reading.right_cop[0]))
+    assert not sim.fallen()
+    assert {"heel_bar|l_foot", "mid_bar|l_foot", "heel_bar|r_foot", "mid_bar|r_foot"} <= set(
+        sim.contacts())
+    weight = mujoco.mj_getTotalmass(sim.model) * GRAVITY
+    assert np.mean(totals) == pytest.approx(weight, rel=0.1)  # the corner boxes read 11 N
+    # bars at x in [-0.05, -0.03] and [0.005, 0.025]; the rear FSRs sit at x = -0.03
+    cops = np.array(cops)
+    assert -0.0305 < cops.min() and cops.max() < 0.03, (cops.min(), cops.max())  # FSR noise
+
+
 def test_reset_switches_world_and_pose_and_keeps_time():
     sim = NaoSimulation(SimParams())
     for _ in range(10):
