@@ -232,7 +232,17 @@ class NaoSimulation:
 
     def step(self) -> None:
         """Advance one control period: move the servo set points toward the targets within
-        the speed limits, then run the physics substeps."""
+        the speed limits, then run the physics substeps.
+
+        ``mj_step`` integrates after its forward pass, so the sensors (IMU, FSRs), actuator
+        forces, contacts and body poses it leaves are those of the state one substep (2 ms)
+        before the new qpos/qvel that joint_states and ground truth report. That is kept on
+        purpose: an ``mj_forward`` after the substeps makes them all of one instant without
+        changing the trajectory, but the walk is tuned on these readings, and with the fresh
+        ones it fell more often in /cmd_vel walking at 0.32 m/s (7 of 30 start times, against
+        3 of 30) and its landings and ZMP tracking got slightly worse (2026-12-17). A real
+        NAO's readings are older still: they come once per motion cycle (V6 with LoLA: 12 ms,
+        B-Human's `naoMotionCycleTime`; NAOqi's DCM: 10 ms)."""
         d = self.data
         max_delta = self.max_speed * self.params.control_period
         d.ctrl[:] = d.ctrl + np.clip(self.targets - d.ctrl, -max_delta, max_delta)
