@@ -1,5 +1,6 @@
-"""Walking benchmark: speeds reached without a fall, falls over random footstep plans, ZMP
-tracking, controller tick time, QP vs LQR preview, ZMP preview vs CPG walk, odometry drift.
+"""Walking benchmark: speeds reached without a fall, falls over random footstep plans and
+over the start times of /cmd_vel walking at the speed limit, ZMP tracking, controller tick
+time, QP vs LQR preview, ZMP preview vs CPG walk, odometry drift.
 
 Run from the repository root::
 
@@ -233,6 +234,27 @@ def cpg_comparison(distance: float = 2.0) -> dict[str, object]:
     return {"course_m": distance, "zmp_preview": zmp, "cpg": cpg}
 
 
+def velocity_starts(speeds: tuple[float, ...], starts: int = 30, walk: float = 4.0
+                    ) -> dict[str, object]:
+    """/cmd_vel-style walking (``set_velocity``, steps generated on the fly) from standing at
+    each speed for ``walk`` s, then stop, from ``starts`` start times 20 ms apart: the walk is
+    deterministic for one start time, so one run says little about a speed near the limit
+    (whether it falls changes from one start time to the next, 10-20 ms apart)."""
+    out = {}
+    for speed in speeds:
+        falls = []
+        for k in range(starts):
+            sim = SimWalk(WalkParams())
+            sim.settle(1.5 + 0.02 * k)
+            sim.controller.set_velocity(VelocityCommand(speed), sim.sim.time)
+            sim.run(walk)
+            sim.controller.set_velocity(None, sim.sim.time)
+            if sim.run(3.0).fell:
+                falls.append(round(0.02 * k, 2))
+        out[f"{speed:g}"] = {"starts": starts, "falls": len(falls), "fell_at_offsets_s": falls}
+    return out
+
+
 def odometry_drift(distance: float = 5.0) -> dict[str, float]:
     plan, record, _ = run_plan([(VelocityCommand(0.1), steps_for(distance, 0.1))])
     truth = np.array(record.torso_truth)[-1]
@@ -266,6 +288,8 @@ def main() -> int:
     results["preview_qp_vs_lqr"] = preview_comparison()
     results["zmp_vs_cpg"] = cpg_comparison()
     results["random_plans"] = random_plans(args.plans, seed=7)
+    limit = WalkParams().velocity.max_forward
+    results["velocity_starts"] = velocity_starts((limit, 0.32) if limit < 0.32 else (limit,))
     results["wall_time_s"] = round(time.perf_counter() - started, 1)
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
     RESULTS.write_text(json.dumps(results, indent=2) + "\n")

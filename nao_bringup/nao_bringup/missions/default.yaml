@@ -16,8 +16,9 @@ steps:                    # done in order, in sim time
         - turn: 90        # deg, left (counter-clockwise) positive
         - forward: 0.8    # m; `sideways: m` (left positive) also works
       # waypoints: [[1.2, 0.0], [1.2, 0.8, 90]]   # the same as [x, y(, yaw deg)] in odom
-      # m/s cap (default: the walking limit, 0.32 m/s): the default mission walks at the
-      # speed of the acceptance courses; at the limit 1 of 7 runs fell after the turn
+      # m/s cap (default: the walking limit, 0.30 m/s): the default mission walks at the
+      # speed of the acceptance courses; at the old 0.32 m/s limit 1 of 7 runs fell after the
+      # turn
       speed: 0.25
       # turn_speed: 20    # deg/s, optional cap (default: the walking limit)
   - stand: 2.0            # s after the walk ended

@@ -29,7 +29,7 @@ walking:
       max_correction: 0.15
     estimator: {velocity_filter: 0.03}
     fall: {max_tilt: 0.6, min_height: 0.2, fallen_stiffness: 0.2}
-    velocity: {max_forward: 0.32, max_backward: 0.15, max_lateral: 0.15, max_turn: 1.0,
+    velocity: {max_forward: 0.30, max_backward: 0.15, max_lateral: 0.15, max_turn: 1.0,
       steps_ahead: 3, timeout: 0.5, acceleration: [0.25, 0.25, 1.5]}
     cpg: {period: 0.7, lift: 0.1, push: 0.0, lateral: 0.12, max_swing: 0.12, ramp: 1.0}
     odom_frame: odom
