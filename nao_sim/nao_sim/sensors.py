@@ -98,8 +98,11 @@ class FootPressureSensor:
     ``SOLE_ZONE`` of it, inside the sole's outline) loads the foot's four FSRs with its normal
     force (``mj_contactForce``), shared by bilinear weights over the rectangle of the FSR
     positions (a point outside it is first moved to its nearest point): a force at an FSR
-    loads only that FSR, one between them all four, and the shares sum to the force, as a
-    stiff sole plate resting on four sensors does. The FSR boxes of the MJCF (its ``touch``
+    loads that FSR (nearly only it: the four FSRs are not quite a rectangle), one between them
+    all four, and the shares sum to the force, as a stiff sole plate resting on four sensors
+    does. As MuJoCo's ``touch`` sensor, an FSR takes a contact's whole normal force, whatever
+    the contact normal's direction (an edge of the sole against a wall within ``SOLE_ZONE`` of
+    the floor counts as load). The FSR boxes of the MJCF (its ``touch``
     sensors) cover only the sole's corners, so a contact under the middle of the sole (a bar,
     a step's edge) would read nothing; on flat ground, where the contacts are the sole's
     corners, both give the same forces. The CoP of a foot is the force-weighted mean of its
@@ -134,10 +137,8 @@ class FootPressureSensor:
             efc = contact.efc_address[:n].tolist()
             frames = [(data.site_xpos[site].tolist(), data.site_xmat[site].tolist())
                       for site in self._sole]
-            for i, (g1, g2) in enumerate(contact.geom[:n].tolist()):
-                foot = self._foot_of.get(g1, self._foot_of.get(g2))
-                if foot is None:
-                    continue
+            efc_force = data.efc_force
+            for i, foot in self._foot_contacts(contact.geom[:n].tolist()):
                 (ox, oy, oz), r = frames[foot]
                 dx, dy, dz = points[i][0] - ox, points[i][1] - oy, points[i][2] - oz
                 x = r[0] * dx + r[3] * dy + r[6] * dz  # the point in the sole frame
@@ -146,7 +147,7 @@ class FootPressureSensor:
                 x_min, y_min, x_max, y_max = self._outline[foot]
                 if not (abs(z) <= SOLE_ZONE and x_min <= x <= x_max and y_min <= y <= y_max):
                     continue  # the foot's side or top, not its sole
-                normal = self._normal_force(data, i, efc[i])
+                normal = self._normal_force(data, efc_force, i, efc[i])
                 front, rear, left, right = self._rect[foot]
                 u = min(max((x - rear) / (front - rear), 0.0), 1.0)  # 1 at the front pair
                 v = min(max((y - right) / (left - right), 0.0), 1.0)  # 1 at the left pair
@@ -162,11 +163,23 @@ class FootPressureSensor:
         return PressureReading(left, right, _cop(left, self._positions[0]),
                                _cop(right, self._positions[1]))
 
-    def _normal_force(self, data: mujoco.MjData, i: int, efc_address: int) -> float:
+    def _foot_contacts(self, pairs: list[list[int]]) -> list[tuple[int, int]]:
+        """(contact index, foot) of every contact of a foot's box; a contact between the two
+        feet once for each (the one whose sole it touches will keep it)."""
+        found = []
+        for i, (g1, g2) in enumerate(pairs):
+            for geom in (g1, g2):
+                foot = self._foot_of.get(geom)
+                if foot is not None:
+                    found.append((i, foot))
+        return found
+
+    def _normal_force(self, data: mujoco.MjData, efc_force: np.ndarray, i: int,
+                      efc_address: int) -> float:
         """Normal force [N] of contact ``i``: with elliptic friction cones its first
         constraint row (none for a contact beyond its margin: 0)."""
         if self._elliptic:
-            return float(data.efc_force[efc_address]) if efc_address >= 0 else 0.0
+            return float(efc_force[efc_address]) if efc_address >= 0 else 0.0
         mujoco.mj_contactForce(self._model, data, i, self._force)
         return float(self._force[0])
 

@@ -91,8 +91,8 @@ class VelocityParams:
     """``/cmd_vel`` walking: steps generated on the fly."""
 
     # m/s. The 10 cm step limit allows 0.3125 m/s, but /cmd_vel walking from standing at
-    # 0.32 m/s fell from 3 of 30 start times (stance-foot slip at push-off); at 0.30 and
-    # 0.28 from none of 30 (docs/performance.md, 2026-12-17)
+    # 0.32 m/s fell from 3 of 30 start times (stance-foot slip at push-off), at 0.30 from
+    # none of 30 (docs/performance.md, 2026-12-17)
     max_forward: float = 0.30
     max_backward: float = 0.15  # m/s
     max_lateral: float = 0.15  # m/s

@@ -194,6 +194,15 @@ def test_fsrs_feel_a_bar_under_the_middle_of_the_sole(tmp_path):
     assert -0.0305 < cops.min() and cops.max() < 0.03, (cops.min(), cops.max())  # FSR noise
 
 
+def test_a_contact_between_the_feet_is_offered_to_both():
+    sim = NaoSimulation(SimParams())
+    left, right, floor = (sim.model.geom(name).id for name in ("l_foot", "r_foot", "floor"))
+    sensor = sim._foot_pressure
+    # the foot whose sole the contact touches keeps it (the other one's sole test drops it)
+    assert sensor._foot_contacts([[left, right], [floor, right], [floor, floor]]) == [
+        (0, 0), (0, 1), (1, 1)]
+
+
 def test_reset_switches_world_and_pose_and_keeps_time():
     sim = NaoSimulation(SimParams())
     for _ in range(10):
