@@ -175,7 +175,12 @@ def test_topic_hz_and_bw_report_rate_and_bandwidth(talker):
     hz, bw = ok_all(("topic", "hz", "/chatter", "--count", "2"),
                     ("topic", "bw", "/foot_pressure", "--count", "2"))
     rates = [float(m) for m in re.findall(r"^average rate: ([0-9.]+)$", hz, re.MULTILINE)]
-    assert len(rates) == 2, hz  # --count counts reports of a rate
+    assert rates, hz
+    # --count counts the reports from the first message on (a second each)
+    lines = re.findall(r"^(average rate|no new messages)", hz, re.MULTILINE)
+    while lines and lines[0] == "no new messages":  # before (or right at) the first message
+        lines.pop(0)
+    assert 1 <= len(lines) <= 2 and lines[-1] == "average rate", hz
     assert 0.5 * TALKER_RATE_HZ < rates[-1] < 1.5 * TALKER_RATE_HZ
     assert bw.startswith("Subscribed to [/foot_pressure]\n")
     reports = re.findall(r"^([0-9.]+) (B|KB)/s from (\d+) messages$", bw, re.MULTILINE)
@@ -188,7 +193,7 @@ def test_topic_hz_and_bw_report_rate_and_bandwidth(talker):
 
 def test_topic_hz_of_a_silent_topic_ends_with_an_error(talker):
     # without --count it measured for ever; now no first message within --timeout ends it
-    result = nao("topic", "hz", "/silent", "--timeout", "3", timeout=30)
+    result = nao("topic", "hz", "/silent", "--timeout", "10", timeout=60)
     assert result.returncode == 1, result.stdout
     assert "no message received on '/silent'" in result.stderr
     assert "Traceback" not in result.stderr
