@@ -126,6 +126,8 @@ class FootPressureSensor:
                          for k, side in enumerate(("left", "right"))}
         self._model = model
         self._force = np.zeros(6)
+        self._xy = [q.tolist() for q in self._positions]
+        self._sole = self._sole.tolist()
 
     def read(self, data: mujoco.MjData, rng: np.random.Generator) -> PressureReading:
         """One reading; draws 8 standard normals (left foot, then right) when enabled."""
@@ -156,12 +158,11 @@ class FootPressureSensor:
                 forces[k + 1] += normal * u * (1.0 - v)  # FR
                 forces[k + 2] += normal * (1.0 - u) * v  # RL
                 forces[k + 3] += normal * (1.0 - u) * (1.0 - v)  # RR
-        forces = np.array(forces)
         if self._std > 0:
-            forces = np.maximum(forces + self._std * rng.standard_normal(8), 0.0)
-        left, right = forces[:4], forces[4:]
-        return PressureReading(left, right, _cop(left, self._positions[0]),
-                               _cop(right, self._positions[1]))
+            noise = (self._std * rng.standard_normal(8)).tolist()
+            forces = [max(f + e, 0.0) for f, e in zip(forces, noise, strict=True)]
+        return PressureReading(np.array(forces[:4]), np.array(forces[4:]),
+                               _cop(forces[:4], self._xy[0]), _cop(forces[4:], self._xy[1]))
 
     def _foot_contacts(self, pairs: list[list[int]]) -> list[tuple[int, int]]:
         """(contact index, foot) of every contact of a foot's box; a contact between the two
@@ -193,9 +194,13 @@ def _sole_outline(model: mujoco.MjModel, geom: str, sole: str) -> tuple[float, .
     return tuple(float(v) for v in (*(centre - half), *(centre + half)))
 
 
-def _cop(forces: np.ndarray, positions: np.ndarray) -> np.ndarray:
-    total = forces.sum()
-    return (forces @ positions) / total if total > CONTACT_THRESHOLD else np.zeros(2)
+def _cop(forces: list[float], positions: list[list[float]]) -> np.ndarray:
+    """Force-weighted mean [m] of the FSR positions (0, 0 below ``CONTACT_THRESHOLD``)."""
+    total = sum(forces)
+    if total <= CONTACT_THRESHOLD:
+        return np.zeros(2)
+    return np.array([sum(f * p[0] for f, p in zip(forces, positions, strict=True)) / total,
+                     sum(f * p[1] for f, p in zip(forces, positions, strict=True)) / total])
 
 
 def fsr_positions(model: mujoco.MjModel, side: str) -> np.ndarray:
