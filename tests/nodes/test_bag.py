@@ -113,7 +113,7 @@ def recording(tmp_path_factory):
         "E": Proc([*NAO, "bag", "record", "-a", "-o", "E", "--max-cache-size", "200000"], cwd),
     }
     publisher = Proc([sys.executable, str(HELPERS / "bag_publisher.py"), "--out", "pub.pkl",
-                      "--subscribers", "4", "--linger", "2"], cwd)
+                      "--subscribers", "4", "--linger", "2", "--until", "signalled"], cwd)
     try:
         publisher.wait_for_line("PHASE1_DONE")
         # D starts > 1 s after /tf_static was published: it can only get it as latched data
@@ -123,6 +123,8 @@ def recording(tmp_path_factory):
         recorders["C"].popen.send_signal(signal.SIGKILL)
         time.sleep(0.1)  # E is stopped by SIGINT while messages are still streaming in
         recorders["E"].popen.send_signal(signal.SIGINT)
+        time.sleep(0.3)
+        (cwd / "signalled").touch()  # phase 2 streams on until now, however late we are
         assert publisher.stop() == 0, publisher.output
         codes = {"A": recorders["A"].stop(signal.SIGINT),
                  "B": recorders["B"].stop(signal.SIGTERM),

@@ -10,7 +10,8 @@ as 152 bytes), so the kept bytes are exactly what any subscriber receives.
 
 Sequence (lines on stdout): READY once every topic has ``--subscribers`` subscriptions,
 PHASE1_DONE after ``--count`` messages per streamed topic, a pause of ``--pause`` s,
-PHASE2_START, the second ``--count`` messages, then the pickle ``--out`` is written
+PHASE2_START, the second ``--count`` messages (and more until the file ``--until`` exists),
+then the pickle ``--out`` is written
 ({topic: {"type": str, "messages": [bytes, ...]}, "phase1": {topic: n}}) and DONE printed;
 the node waits up to ``--ack-timeout`` s for every subscriber's acknowledgement (ACKED is
 printed), then lingers ``--linger`` s so the subscribers take what they received.
@@ -19,6 +20,7 @@ printed), then lingers ``--linger`` s so the subscribers take what they received
 from __future__ import annotations
 
 import argparse
+import os
 import pickle
 import random
 import sys
@@ -94,6 +96,9 @@ def main() -> int:
     parser.add_argument("--ack-timeout", type=float, default=7.0,
                         help="s to wait for the subscribers' acknowledgements before lingering")
     parser.add_argument("--match-timeout", type=float, default=60.0)
+    parser.add_argument("--until", default=None,
+                        help="phase 2 goes on past --count until this file exists (at most 20 "
+                             "times --count): a test can signal recorders while it streams")
     args = parser.parse_args()
 
     rclpy.init(args=sys.argv[:1])
@@ -127,11 +132,14 @@ def main() -> int:
         index = 0
         for phase in (1, 2):
             start = time.monotonic()
-            for i in range(args.count):
+            i = 0
+            while i < args.count or (phase == 2 and args.until and i < 20 * args.count
+                                     and not os.path.exists(args.until)):
                 for topic in STREAMED:
                     send(topic, sample(topic, index, rng))
                 index += 1
-                time.sleep(max(0.0, start + (i + 1) * period - time.monotonic()))
+                i += 1
+                time.sleep(max(0.0, start + i * period - time.monotonic()))
             if phase == 1:
                 phase1 = {t: len(m) for t, m in published.items()}
                 print("PHASE1_DONE", flush=True)
