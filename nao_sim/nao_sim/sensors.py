@@ -23,6 +23,7 @@ SOLE_SITES = {"left": "l_sole", "right": "r_sole"}
 FOOT_GEOMS = {"left": "l_foot", "right": "r_foot"}  # the feet's collision boxes
 SOLE_ZONE = 0.005  # m: contacts this close to the sole plane load the FSRs (the FSR boxes' half
 # height in the MJCF)
+SOLE_NORMAL_COS = 0.5  # ... if their normal is within 60 deg of the sole's normal
 CONTACT_THRESHOLD = 1.0  # N; a foot with less total force is "not in contact"
 DEPTH_SITE = "CameraDepth_optical_frame"
 DEPTH_GEOM_GROUPS = np.array([1, 1, 0, 1, 0, 0], dtype=np.uint8)  # world, -, robot collision
@@ -100,9 +101,9 @@ class FootPressureSensor:
     positions (a point outside it is first moved to its nearest point): a force at an FSR
     loads that FSR (nearly only it: the four FSRs are not quite a rectangle), one between them
     all four, and the shares sum to the force, as a stiff sole plate resting on four sensors
-    does. As MuJoCo's ``touch`` sensor, an FSR takes a contact's whole normal force, whatever
-    the contact normal's direction (an edge of the sole against a wall within ``SOLE_ZONE`` of
-    the floor counts as load). The FSR boxes of the MJCF (its ``touch``
+    does. A contact whose normal lies more than 60° from the sole's normal (the other foot's
+    side, a wall touching the sole's edge) is not load; the others count with their whole
+    normal force, as MuJoCo's ``touch`` sensor takes it. The FSR boxes of the MJCF (its ``touch``
     sensors) cover only the sole's corners, so a contact under the middle of the sole (a bar,
     a step's edge) would read nothing; on flat ground, where the contacts are the sole's
     corners, both give the same forces. The CoP of a foot is the force-weighted mean of its
@@ -136,6 +137,7 @@ class FootPressureSensor:
         if n:  # scalar Python: a handful of contacts, where small numpy calls cost more
             contact = data.contact
             points = contact.pos[:n].tolist()
+            normals = contact.frame[:n, :3].tolist()  # the contact frames' first axis
             efc = contact.efc_address[:n].tolist()
             frames = [(data.site_xpos[site].tolist(), data.site_xmat[site].tolist())
                       for site in self._sole]
@@ -149,6 +151,9 @@ class FootPressureSensor:
                 x_min, y_min, x_max, y_max = self._outline[foot]
                 if not (abs(z) <= SOLE_ZONE and x_min <= x <= x_max and y_min <= y <= y_max):
                     continue  # the foot's side or top, not its sole
+                nx, ny, nz = normals[i]
+                if abs(r[2] * nx + r[5] * ny + r[8] * nz) < SOLE_NORMAL_COS:
+                    continue  # a push along the sole (the other foot's side, a wall)
                 normal = self._normal_force(data, efc_force, i, efc[i])
                 front, rear, left, right = self._rect[foot]
                 u = min(max((x - rear) / (front - rear), 0.0), 1.0)  # 1 at the front pair

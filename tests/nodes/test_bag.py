@@ -1,7 +1,7 @@
 """``nao bag record|play|info|reindex`` between real processes over DDS.
 
 One publisher run (helpers/bag_publisher.py: /tf_static latched + three streamed topics of
-nao_msgs/sensor_msgs types, 1051 messages, their exact bytes kept) is recorded by three
+nao_msgs/sensor_msgs types, at least 1051 messages, their exact bytes kept) is recorded by three
 recorders at once: A names the topics and is stopped with SIGINT, B records ``-a`` and is
 stopped with SIGTERM, C records ``-a`` with small chunks and is SIGKILLed in the middle of
 the second publishing phase. The bags are checked with rosbags (not our reader), then A is

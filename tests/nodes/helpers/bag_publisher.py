@@ -12,7 +12,8 @@ Sequence (lines on stdout): READY once every topic has ``--subscribers`` subscri
 PHASE1_DONE after ``--count`` messages per streamed topic, a pause of ``--pause`` s,
 PHASE2_START, the second ``--count`` messages (and more until the file ``--until`` exists),
 then the pickle ``--out`` is written
-({topic: {"type": str, "messages": [bytes, ...]}, "phase1": {topic: n}}) and DONE printed;
+({"topics": {topic: {"type": str, "messages": [bytes, ...]}}, "phase1": {topic: n}}) and DONE
+printed;
 the node waits up to ``--ack-timeout`` s for every subscriber's acknowledgement (ACKED is
 printed), then lingers ``--linger`` s so the subscribers take what they received.
 """
