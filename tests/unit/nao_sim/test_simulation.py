@@ -203,6 +203,32 @@ def test_a_contact_between_the_feet_is_offered_to_both():
         (0, 0), (0, 1), (1, 1)]
 
 
+def test_a_sideways_push_between_the_feet_is_no_load():
+    """Hips rolled inward (ankles the other way, soles level): the feet press on each other's
+    sides at the floor. That contact lies in both sole planes, but its normal is horizontal:
+    the FSRs read only what the floor carries."""
+    quiet = NoiseParams(gyro_std=(0.0, 0.0, 0.0), accel_std=(0.0, 0.0, 0.0), orientation_std=0.0,
+                        fsr_std=0.0, depth_std=0.0)
+    sim = NaoSimulation(SimParams(noise=quiet))
+    for _ in range(30):
+        sim.step()
+    m, d = sim.model, sim.data
+    for joint, sign in (("LHipRoll", -1), ("RHipRoll", 1), ("LAnkleRoll", 1), ("RAnkleRoll", -1)):
+        d.qpos[m.jnt_qposadr[m.joint(joint).id]] += sign * 0.07
+    mujoco.mj_forward(m, d)
+    feet = {m.geom("l_foot").id: 0, m.geom("r_foot").id: 1}
+    force, between, floor = np.zeros(6), 0.0, [0.0, 0.0]
+    for i, (g1, g2) in enumerate(d.contact.geom[:d.ncon]):
+        mujoco.mj_contactForce(m, d, i, force)
+        if g1 in feet and g2 in feet:
+            between += force[0]
+        else:
+            floor[feet.get(g1, feet.get(g2))] += force[0]
+    assert between > 1.0  # they do press on each other
+    reading = sim.foot_pressure()
+    assert (reading.left_total, reading.right_total) == pytest.approx(floor, abs=1e-9)
+
+
 def test_reset_switches_world_and_pose_and_keeps_time():
     sim = NaoSimulation(SimParams())
     for _ in range(10):
