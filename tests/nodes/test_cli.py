@@ -397,6 +397,17 @@ def test_ctrl_c_during_send_goal_cancels_the_goal(action_server):
     assert action_server.wait_for_line("canceled", 10.0)
 
 
+def test_ctrl_c_while_a_service_call_waits_exits_130():
+    call = subprocess.Popen([NAO, "service", "call", "/cli_nobody_serves", "std_srvs/srv/Trigger",
+                             "--timeout", "60"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    time.sleep(3.0)  # waiting for the service
+    call.send_signal(signal.SIGINT)
+    _, err = call.communicate(timeout=30)
+    assert call.returncode == 130, err  # interrupted, not a success (it was 0)
+    assert "Traceback" not in err, err
+
+
 # ------------------------------------------------------------------------------ errors
 
 

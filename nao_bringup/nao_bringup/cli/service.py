@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from nao_bringup.cli import _graph
 from nao_bringup.cli._graph import CliSession, cli_error
@@ -102,28 +103,37 @@ def _call(args: argparse.Namespace) -> int:
         raise cli_error(f"failed to populate request: {error}") from None
 
     def body(session: CliSession) -> int:
-        service = session.resolve_service(args.service_name)
-        client = session.node.create_client(srv_type, service)
-        if not client.wait_for_service(timeout_sec=min(NOTICE_AFTER, args.timeout)):
-            print("waiting for service to become available...", flush=True)
-            remaining = max(0.0, args.timeout - NOTICE_AFTER)
-            if not client.wait_for_service(timeout_sec=remaining):
-                # the graph lists our own client too: any other type is a server's
-                ours = type_name_of(srv_type)
-                other = [t for t in session.services().get(service, []) if t != ours]
-                if other:
-                    raise cli_error(f"service '{service}' is {', '.join(other)}, not "
-                                    f"{args.service_type}")
-                raise cli_error(f"service '{service}' is not available "
-                                f"(waited {args.timeout:g} s)")
-        print(f"requester: making request: {request!r}\n", flush=True)
-        future = client.call_async(request)
-        if not session.spin_until(future.done, args.timeout):
-            raise cli_error(f"service '{service}' did not answer within {args.timeout:g} s")
-        if future.exception() is not None:
-            raise cli_error(f"service '{service}' failed: {future.exception()}")
-        print("response:")
-        print(message_to_yaml(future.result()), end="", flush=True)
-        return 0
+        try:
+            return _call_service(session, args, srv_type, request)
+        except KeyboardInterrupt:  # Ctrl-C while waiting: interrupted, not a success
+            return 130
 
-    return _graph.run_with_node("service", body)
+    return _graph.run_with_node("service", body, own_sigint=True)
+
+
+def _call_service(session: CliSession, args: argparse.Namespace, srv_type: Any,
+                  request: Any) -> int:
+    """Wait for the service, call it and print the response (see :func:`_call`)."""
+    service = session.resolve_service(args.service_name)
+    client = session.node.create_client(srv_type, service)
+    if not client.wait_for_service(timeout_sec=min(NOTICE_AFTER, args.timeout)):
+        print("waiting for service to become available...", flush=True)
+        remaining = max(0.0, args.timeout - NOTICE_AFTER)
+        if not client.wait_for_service(timeout_sec=remaining):
+            # the graph lists our own client too: any other type is a server's
+            ours = type_name_of(srv_type)
+            other = [t for t in session.services().get(service, []) if t != ours]
+            if other:
+                raise cli_error(f"service '{service}' is {', '.join(other)}, not "
+                                f"{args.service_type}")
+            raise cli_error(f"service '{service}' is not available "
+                            f"(waited {args.timeout:g} s)")
+    print(f"requester: making request: {request!r}\n", flush=True)
+    future = client.call_async(request)
+    if not session.spin_until(future.done, args.timeout):
+        raise cli_error(f"service '{service}' did not answer within {args.timeout:g} s")
+    if future.exception() is not None:
+        raise cli_error(f"service '{service}' failed: {future.exception()}")
+    print("response:")
+    print(message_to_yaml(future.result()), end="", flush=True)
+    return 0
