@@ -97,7 +97,8 @@ class FootPressureSensor:
 
     Every contact of a foot's collision box whose point lies in its sole plane (within
     ``SOLE_ZONE`` of it, inside the sole's outline) loads the foot's four FSRs with its normal
-    force (``mj_contactForce``), shared by bilinear weights over the rectangle of the FSR
+    force (the contact's first constraint row with elliptic cones, else ``mj_contactForce``),
+    shared by bilinear weights over the rectangle of the FSR
     positions (a point outside it is first moved to its nearest point): a force at an FSR
     loads that FSR (nearly only it: the four FSRs are not quite a rectangle), one between them
     all four, and the shares sum to the force, as a stiff sole plate resting on four sensors
@@ -112,23 +113,22 @@ class FootPressureSensor:
 
     def __init__(self, model: mujoco.MjModel, noise: NoiseParams) -> None:
         self._std = noise.fsr_std
-        self._positions = (fsr_positions(model, "left"), fsr_positions(model, "right"))
-        self._sole = np.array([model.site(SOLE_SITES[side]).id for side in ("left", "right")])
+        sides = ("left", "right")
+        positions = [fsr_positions(model, side) for side in sides]
+        self._xy = [q.tolist() for q in positions]  # FSR positions, plain floats for read()
+        self._sole = [int(model.site(SOLE_SITES[side]).id) for side in sides]
         # (x_min, y_min, x_max, y_max) of each sole, grown by SOLE_ZONE
         self._outline = [_sole_outline(model, FOOT_GEOMS[side], SOLE_SITES[side])
-                         for side in ("left", "right")]
+                         for side in sides]
         # FSR rectangle per foot: x of the front and rear pairs, y of the left and right pairs
         # (FSR_NAMES order: FL, FR, RL, RR)
         self._rect = [tuple(float(v) for v in (q[0:2, 0].mean(), q[2:4, 0].mean(),
                                                q[0::2, 1].mean(), q[1::2, 1].mean()))
-                      for q in self._positions]
+                      for q in positions]
         self._elliptic = model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
-        self._foot_of = {int(model.geom(FOOT_GEOMS[side]).id): k
-                         for k, side in enumerate(("left", "right"))}
+        self._foot_of = {int(model.geom(FOOT_GEOMS[side]).id): k for k, side in enumerate(sides)}
         self._model = model
         self._force = np.zeros(6)
-        self._xy = [q.tolist() for q in self._positions]
-        self._sole = self._sole.tolist()
 
     def read(self, data: mujoco.MjData, rng: np.random.Generator) -> PressureReading:
         """One reading; draws 8 standard normals (left foot, then right) when enabled."""
