@@ -9,13 +9,17 @@ else (the rtr heuristic, height maps, recorded expansions, the aborting local pl
 - **Tables** (:class:`PackedTables`): every compiled step table of a map width flattened into
   arrays (candidates' key / cell offsets, costs, yaw bins, landing and sweep covers; the
   actions' candidate groups), built once per width and cached with the tables.
-- **Search state** in flat arrays indexed by the state key ``2 * (cell * bins + b) + side``:
-  g (0 = not reached; every lattice state's g is positive), parent + 4, flags (landing
-  free / blocked, in INCONS), the goal-step cost (0 unknown, -1 none) and the pass in which
-  the state was closed. The arrays are lazily mapped anonymous memory (:func:`lazy_zeros`),
-  so only the explored part of the 30 M keys costs memory.
-- **OPEN**: a binary heap of (f, g, key), f = g + ε h, ties towards larger g (= smaller h, as
-  the Python core), lazy deletion.
+- **Search state**: one 16-byte record per state key ``2 * (cell * bins + b) + side``
+  (:data:`NODE`: g, 0 = not reached, every lattice state's g being positive; parent + 4; the
+  pass in which the state was closed; flags: landing free / blocked, in INCONS), so that a
+  successor costs one cache line, and the goal-step cost (0 unknown, -1 none) beside it.
+  Both are lazily mapped anonymous memory (:func:`lazy_zeros`), so only the explored part of
+  the 30 M keys costs memory.
+- **OPEN**: a binary heap of (f, g, key) rows, f = g + ε h, ties towards larger g (= smaller
+  h, as the Python core), lazy deletion.
+- **Clear stances**: when the distance map at a stance's cell exceeds its table's reach (the
+  farthest cell of any candidate's landing or sweep cover, about 0.4 m), every candidate is
+  free without a test (most expansions away from walls).
 - **Passes** (ARA*'s ImprovePath, :class:`CompiledSearch`): with ε > 1 a closed state whose g
   improves goes into INCONS; between passes OPEN ∪ INCONS is re-keyed with the next ε
   (:func:`rebuild_open`), and the pass number advances, which opens every closed state. With
@@ -49,6 +53,11 @@ NEED_GOAL, YIELD, FOUND, EXHAUSTED = 1, 2, 3, 4
 INCONS = 4  # flag bit: the key is in the INCONS list; bits 0-1: landing 1 free, 2 blocked
 MEMBER = 8  # flag bit, only inside :func:`rebuild_open`
 DIJKSTRA = 1.0  # hp[15]: the dijkstra heuristic (0: euclidean, euclidean_step, geodesic)
+HP_TURNING = 24  # hp[24 + b]: the dijkstra heuristic's turning term of yaw bin b
+# one search state's record: g (0 = not reached), parent key + 4, the pass that closed it, flags
+# (16 bytes: the few records a successor touches share a cache line)
+NODE = np.dtype([("g", "f8"), ("parent", "i4"), ("closed", "u2"), ("flags", "u1"),
+                 ("spare", "u1")])
 
 
 class PackedTables:
@@ -68,6 +77,7 @@ class PackedTables:
 
         cand_start, cand_count, group_start, group_count = [], [], [], []
         key_off, cell_off, costs, land, sweep = [], [], [], [], []
+        dix, diy, to_bin = [], [], []
         member_start, member_count, members = [], [], []
         for side in (0, 1):
             for b in range(bins):
@@ -78,6 +88,11 @@ class PackedTables:
                 key_off += ct.key_offsets
                 cell_off += ct.cell_offsets
                 costs += ct.costs
+                for e in ct.entries:
+                    row = ct.table.rows[e]
+                    dix.append(row[0])
+                    diy.append(row[1])
+                    to_bin.append(row[2])
                 land += [cover_id(c) for c in ct.landing]
                 sweep += [cover_id(c) for c in ct.sweeps]
                 group_start.append(len(member_start))
@@ -91,7 +106,8 @@ class PackedTables:
                        np.array(group_start, i64), np.array(group_count, i64),
                        np.array(member_start, i64), np.array(member_count, i64),
                        np.array(members, i64), np.array(key_off, i64), np.array(cell_off, i64),
-                       np.array(costs, np.float64), np.array(land, i64), np.array(sweep, i64))
+                       np.array(costs, np.float64), np.array(land, i64), np.array(sweep, i64),
+                       np.array(dix, i64), np.array(diy, i64), np.array(to_bin, i64))
         tile_start, tile_count, run_start, run_count = [], [], [], []
         tiles, runs = [], []
         for c in covers:
@@ -111,6 +127,23 @@ class PackedTables:
                        np.array(run_start, i64), np.array(run_count, i64),
                        np.ascontiguousarray(runs_a[:, 0]), np.ascontiguousarray(runs_a[:, 1]))
         self.n_candidates = len(key_off)
+        # per table: the largest distance from the stance cell centre to a cell of any of its
+        # candidates' landing or sweep covers [m]: farther from every blocked cell, all free
+        width, cell = expander.width, expander.lattice.cell
+
+        def bound(offset: int, radius: float) -> float:
+            drow = round(offset / width)
+            return math.hypot(offset - drow * width, drow) * cell + radius
+
+        reach = []
+        for side in (0, 1):
+            for b in range(bins):
+                ct = expander.compiled(side, b)
+                far = [bound(off + fp.centre, fp.radius)
+                       for off, fp in zip(ct.cell_offsets, ct.landing, strict=True)]
+                far += [bound(sw.centre, sw.radius) for sw in ct.sweeps if sw is not None]
+                reach.append(max(far, default=0.0))
+        self.reach = np.array(reach)
 
 
 def packed_tables(expander: Expander) -> PackedTables:
@@ -144,16 +177,22 @@ def _cells_free(dist, prefix, base, k, covers) -> bool:
 @njit(cache=True)
 def heuristic_value(key, hp, cos_b, sin_b, field, field_cols) -> float:
     """h of a lattice state key; ``hp`` as built by :func:`heuristic_params`."""
-    (bins, width, pad, cell, cx, cy, half, tail, k, rate, wx, delta, step, offset,
-     factor) = (hp[0], hp[1], hp[2], hp[3], hp[4], hp[5], hp[6], hp[7], hp[8], hp[9], hp[10],
-                hp[11], hp[12], hp[13], hp[14])
     side = key % 2
     rest = key // 2
-    b = rest % int(bins)
-    c = rest // int(bins)
-    w = int(width)
-    x = (c % w - pad + 0.5) * cell
-    y = (c // w - pad + 0.5) * cell
+    b = rest % int(hp[0])
+    c = rest // int(hp[0])
+    w = int(hp[1])
+    return _heuristic_at(c % w, c // w, b, side, hp, cos_b, sin_b, field, field_cols)
+
+
+@njit(cache=True, inline="always")
+def _heuristic_at(ix, iy, b, side, hp, cos_b, sin_b, field, field_cols) -> float:
+    """h of the state in padded cell (ix, iy), yaw bin b, foot side."""
+    (pad, cell, cx, cy, half, tail, k, rate, wx, delta, step, offset,
+     factor) = (hp[2], hp[3], hp[4], hp[5], hp[6], hp[7], hp[8], hp[9], hp[10],
+                hp[11], hp[12], hp[13], hp[14])
+    x = (ix - pad + 0.5) * cell
+    y = (iy - pad + 0.5) * cell
     if hp[15] == DIJKSTRA:
         return _dijkstra_value(x, y, b, side, hp, cos_b, sin_b, field, field_cols)
     h = k * max(0.0, math.hypot(x - cx, y - cy) - half) + tail
@@ -173,14 +212,14 @@ def heuristic_value(key, hp, cos_b, sin_b, field, field_cols) -> float:
     return h
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _dijkstra_value(x, y, b, side, hp, cos_b, sin_b, field, field_cols) -> float:
     """The ``dijkstra`` heuristic (:func:`~nao_footstep_planner.heuristics.make_heuristic`):
     ``max(w max(D - s/2, ‖p - g_F‖), t |θ_g - θ|) + tail`` with ``D`` interpolated bilinearly
     in the coarse distance field (``field``, row-major, ``field_cols`` wide) as
     :meth:`~nao_footstep_planner.heuristics.DistanceField.distance` does."""
     pad, cell, half, tail = hp[2], hp[3], hp[6], hp[7]  # the terrain's padding and cell
-    walk, turn, goal_yaw, factor = hp[16], hp[17], hp[18], hp[23]
+    walk, factor = hp[16], hp[23]
     own_x, own_y = (hp[19], hp[20]) if side == 0 else (hp[21], hp[22])
     u = (x / cell + pad) / factor - 0.5
     v = (y / cell + pad) / factor - 0.5
@@ -202,75 +241,75 @@ def _dijkstra_value(x, y, b, side, hp, cos_b, sin_b, field, field_cols) -> float
     if d == np.inf:
         return np.inf
     walking = walk * max(d - half, math.hypot(x - own_x, y - own_y)) + tail
-    theta = math.atan2(sin_b[b], cos_b[b])
-    turning = turn * abs((goal_yaw - theta + math.pi) % (2 * math.pi) - math.pi) + tail
-    return max(walking, turning)
+    return max(walking, hp[HP_TURNING + b])
 
 
 @njit(cache=True, inline="always")
-def _push(heap_f, heap_g, heap_k, size, f, g, key):
+def _push(heap, size, f, g, key):
     i = size
     while i > 0:
         parent = (i - 1) // 2
-        pf, pg = heap_f[parent], heap_g[parent]
+        pf, pg = heap[parent, 0], heap[parent, 1]
         if pf < f or (pf == f and pg >= g):
             break
-        heap_f[i], heap_g[i], heap_k[i] = pf, pg, heap_k[parent]
+        heap[i, 0], heap[i, 1], heap[i, 2] = pf, pg, heap[parent, 2]
         i = parent
-    heap_f[i], heap_g[i], heap_k[i] = f, g, key
+    heap[i, 0], heap[i, 1], heap[i, 2] = f, g, key
     return size + 1
 
 
 @njit(cache=True, inline="always")
-def _pop(heap_f, heap_g, heap_k, size):
+def _pop(heap, size):
     size -= 1
     if size > 0:
-        lf, lg, lk = heap_f[size], heap_g[size], heap_k[size]
+        lf, lg, lk = heap[size, 0], heap[size, 1], heap[size, 2]
         i = 0
         while True:
             child = 2 * i + 1
             if child >= size:
                 break
             if child + 1 < size:
-                f1, g1, f2, g2 = heap_f[child], heap_g[child], heap_f[child + 1], heap_g[child + 1]
+                f1, g1 = heap[child, 0], heap[child, 1]
+                f2, g2 = heap[child + 1, 0], heap[child + 1, 1]
                 if f2 < f1 or (f2 == f1 and g2 > g1):
                     child += 1
-            cf, cg = heap_f[child], heap_g[child]
+            cf, cg = heap[child, 0], heap[child, 1]
             if lf < cf or (lf == cf and lg >= cg):
                 break
-            heap_f[i], heap_g[i], heap_k[i] = cf, cg, heap_k[child]
+            heap[i, 0], heap[i, 1], heap[i, 2] = cf, cg, heap[child, 2]
             i = child
-        heap_f[i], heap_g[i], heap_k[i] = lf, lg, lk
+        heap[i, 0], heap[i, 1], heap[i, 2] = lf, lg, lk
     return size
 
 
 @njit(cache=True)
 def push_seed(key, g_seed, parent_code, eps, state, hp, cos_b, sin_b, field, field_cols):
     """Put a successor of a start stance into OPEN (``parent_code``: start key + 4)."""
-    g, parent, flags, goal_cost, heap_f, heap_g, heap_k, ints, floats, closed, incons = state
+    nodes, goal_cost, heap, ints, floats, incons = state
     h = heuristic_value(key, hp, cos_b, sin_b, field, field_cols)
     if h == np.inf:
         return
-    if g[key] == 0.0 or g_seed < g[key]:
-        g[key] = g_seed
-        parent[key] = parent_code
-        flags[key] = (flags[key] & 3) | 1  # a start successor's landing is free
-        ints[0] = _push(heap_f, heap_g, heap_k, ints[0], g_seed + eps * h, g_seed, key)
+    node = nodes[key]
+    if node.g == 0.0 or g_seed < node.g:
+        node.g = g_seed
+        node.parent = parent_code
+        node.flags = (node.flags & 3) | 1  # a start successor's landing is free
+        ints[0] = _push(heap, ints[0], g_seed + eps * h, g_seed, key)
 
 
 @njit(cache=True)
 def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, field,
-                  field_cols, goal_hp, max_expansions, scratch_ok, scratch_stamp):
+                  field_cols, goal_hp, max_expansions, scratch_ok, scratch_stamp, reach):
     """Run one weighted A* pass (ε = floats[1], pass number ints[4]) until FOUND, EXHAUSTED,
     YIELD (CHUNK expansions or the expansion limit) or NEED_GOAL (ints[2]: the key whose goal
     step Python must compute); -1 / -2: the caller grows the heap / the INCONS list.
 
-    A state is closed in this pass iff ``closed[key] == ints[4]``. When a closed state's g
-    improves it is re-opened if ints[6] is 1 (A*: optimal also with a heuristic that is only
+    A state is closed in this pass iff ``nodes[key].closed == ints[4]``. When a closed state's
+    g improves it is re-opened if ints[6] is 1 (A*: optimal also with a heuristic that is only
     admissible) and otherwise put into INCONS (ARA*'s ImprovePath)."""
     (cand_start, cand_count, group_start, group_count, member_start, member_count, members,
-     key_off, cell_off, costs, land, sweep) = tables
-    g, parent, flags, goal_cost, heap_f, heap_g, heap_k, ints, floats, closed, incons = state
+     key_off, cell_off, costs, land, sweep, dix, diy, to_bin) = tables
+    nodes, goal_cost, heap, ints, floats, incons = state
     current = ints[4]
     reopen = ints[6] == 1
     bins = int(hp[0])
@@ -283,13 +322,14 @@ def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, 
     chunk_end = ints[1] + CHUNK
     chosen = np.empty(64, np.int64)
     while ints[0] > 0:
-        if ints[0] + 64 > len(heap_f):
+        if ints[0] + 64 > len(heap):
             return -1  # the caller grows the heap and resumes
         if ints[5] + 64 > len(incons):
             return -2
-        f, gs, s = heap_f[0], heap_g[0], heap_k[0]
-        if gs > g[s] or (closed[s] == current and gs == g[s]):
-            ints[0] = _pop(heap_f, heap_g, heap_k, ints[0])  # stale
+        f, gs, s = heap[0, 0], heap[0, 1], int(heap[0, 2])
+        here = nodes[s]
+        if gs > here.g or (here.closed == current and gs == here.g):
+            ints[0] = _pop(heap, ints[0])  # stale
             continue
         if floats[0] <= f:
             return FOUND
@@ -310,15 +350,17 @@ def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, 
             goal_cost[s] = -1.0
         if ints[1] >= chunk_end or ints[1] >= max_expansions:
             return YIELD
-        ints[0] = _pop(heap_f, heap_g, heap_k, ints[0])
-        closed[s] = current
+        ints[0] = _pop(heap, ints[0])
+        here.closed = current
         ints[1] += 1
         if goal_cost[s] > 0.0 and gs + goal_cost[s] < floats[0]:
             floats[0] = gs + goal_cost[s]
             ints[3] = s
         t = side * bins + b
         base = 2 * c * bins
+        ix, iy = c % w, c // w
         stamp = ints[1]
+        clear = dist[c] > reach[t]  # every landing and sweep of this stance is free
         n_out = 0
         for gi in range(group_start[t], group_start[t] + group_count[t]):
             for mi in range(member_start[gi], member_start[gi] + member_count[gi]):
@@ -327,16 +369,20 @@ def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, 
                     ok = scratch_ok[m]
                 else:
                     key = base + key_off[m]
-                    fl = flags[key] & 3
-                    if fl == 0:
+                    node = nodes[key]
+                    fl = node.flags & 3
+                    if fl == 0 and clear:
+                        fl = 1
+                        node.flags = (node.flags & ~np.uint8(3)) | 1
+                    elif fl == 0:
                         target = c + cell_off[m]
                         fp = land[m]
                         free = _cells_free(dist, prefix, target, fp, covers)
                         fl = 1 if free else 2
-                        flags[key] = (flags[key] & ~np.uint8(3)) | fl
+                        node.flags = (node.flags & ~np.uint8(3)) | fl
                     if fl == 2:
                         ok = False
-                    elif swept:
+                    elif swept and not clear:
                         ok = _cells_free(dist, prefix, c, sweep[m], covers)
                     else:
                         ok = True
@@ -354,34 +400,36 @@ def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, 
         for j in range(n_out):
             m = chosen[j]
             key = base + key_off[m]
+            node = nodes[key]
             ng = gs + costs[m]
-            if g[key] != 0.0 and ng >= g[key]:
+            if node.g != 0.0 and ng >= node.g:
                 continue
-            h = heuristic_value(key, hp, cos_b, sin_b, field, field_cols)
+            h = _heuristic_at(ix + dix[m], iy + diy[m], to_bin[m], 1 - side, hp, cos_b, sin_b,
+                              field, field_cols)
             if h == np.inf:
                 continue
-            g[key] = ng
-            parent[key] = s + 4
-            if closed[key] == current:
+            node.g = ng
+            node.parent = s + 4
+            if node.closed == current:
                 if not reopen:
-                    if not flags[key] & INCONS:
-                        flags[key] |= INCONS
+                    if not node.flags & INCONS:
+                        node.flags |= INCONS
                         incons[ints[5]] = key
                         ints[5] += 1
                     continue
-                closed[key] = 0  # re-open
-            ints[0] = _push(heap_f, heap_g, heap_k, ints[0], ng + eps * h, ng, key)
+                node.closed = 0  # re-open
+            ints[0] = _push(heap, ints[0], ng + eps * h, ng, key)
     return FOUND if floats[0] < np.inf else EXHAUSTED
 
 
 @njit(cache=True)
-def rebuild_open(state, eps, write, hp, cos_b, sin_b, field, field_cols, out_f, out_g, out_k):
+def rebuild_open(state, eps, write, hp, cos_b, sin_b, field, field_cols, out):
     """OPEN ∪ INCONS of the finished pass: returns (min of g + h over them, their number).
 
-    With ``write``: the members go into the heap ``out_*`` with the keys g + ε h of the next
+    With ``write``: the members go into the heap ``out`` with the keys g + ε h of the next
     pass (ε = ``eps``), INCONS is emptied and the pass number advances (which opens every
     closed state again)."""
-    g, parent, flags, goal_cost, heap_f, heap_g, heap_k, ints, floats, closed, incons = state
+    nodes, goal_cost, heap, ints, floats, incons = state
     current = ints[4]
     lowest = np.inf
     n = 0
@@ -389,28 +437,30 @@ def rebuild_open(state, eps, write, hp, cos_b, sin_b, field, field_cols, out_f, 
         count = ints[0] if part == 0 else ints[5]
         for i in range(count):
             if part == 0:
-                key, gs = heap_k[i], heap_g[i]
-                if gs > g[key] or closed[key] == current:
+                key, gs = int(heap[i, 2]), heap[i, 1]
+                if gs > nodes[key].g or nodes[key].closed == current:
                     continue  # stale, or expanded in the pass
             else:
                 key = incons[i]
-                gs = g[key]
-            if flags[key] & MEMBER:
+                gs = nodes[key].g
+            node = nodes[key]
+            if node.flags & MEMBER:
                 continue
-            flags[key] |= MEMBER
+            node.flags |= MEMBER
             h = heuristic_value(key, hp, cos_b, sin_b, field, field_cols)
             if h == np.inf:
                 continue
             lowest = min(lowest, gs + h)
             if write:
-                n = _push(out_f, out_g, out_k, n, gs + eps * h, gs, key)
+                n = _push(out, n, gs + eps * h, gs, key)
             else:
                 n += 1
     for part in range(2):  # clear the marks
         count = ints[0] if part == 0 else ints[5]
         for i in range(count):
-            key = heap_k[i] if part == 0 else incons[i]
-            flags[key] &= ~np.uint8(MEMBER | (INCONS if write else 0))
+            key = int(heap[i, 2]) if part == 0 else incons[i]
+            node = nodes[key]
+            node.flags &= ~np.uint8(MEMBER | (INCONS if write else 0))
     if write:
         ints[0] = n
         ints[5] = 0
@@ -449,7 +499,23 @@ def heuristic_params(problem, name: str, field=None) -> tuple[np.ndarray, np.nda
         hp += [bound.rate, bound.wx, bound.delta, field.step, field.offset, STENCIL_FACTOR, 0.0]
         values = np.ascontiguousarray(field.values.ravel(), np.float64)
         cols = field.values.shape[1]
-    return np.array(hp + extra, np.float64), values, cols
+    turning = [0.0] * lattice.bins
+    if name == "dijkstra":  # tail + turn |θ_g - θ| per yaw bin, as DijkstraHeuristic
+        cos_b, sin_b = angle_tables(lattice)
+        turn, goal_yaw, tail = extra[1], extra[2], hp[7]
+        turning = [turn * abs((goal_yaw - math.atan2(s, c) + math.pi) % (2 * math.pi) - math.pi)
+                   + tail for c, s in zip(cos_b.tolist(), sin_b.tolist(), strict=True)]
+    return np.array(hp + extra + turning, np.float64), values, cols
+
+
+def fits(problem) -> bool:
+    """Whether a problem's state keys fit the records' 32-bit parent field (maps up to about
+    4,000 x 4,000 cells at 64 yaw bins); larger ones run in the Python core."""
+    return state_count(problem) + 4 < 2**31
+
+
+def state_count(problem) -> int:
+    return 2 * problem.terrain.shape[0] * problem.terrain.shape[1] * problem.bins
 
 
 def lazy_zeros(n: int, dtype) -> np.ndarray:
@@ -485,20 +551,18 @@ class CompiledSearch:
         reopen = epsilon <= 1.0
         expander = problem.expander
         self.packed = packed_tables(expander)
-        size = 2 * problem.terrain.shape[0] * problem.terrain.shape[1] * problem.bins
+        size = state_count(problem)
         capacity = 1 << 20
-        self.state = [lazy_zeros(size, np.float64), lazy_zeros(size, np.int64),
-                      lazy_zeros(size, np.uint8), lazy_zeros(size, np.float64),
-                      np.empty(capacity), np.empty(capacity), np.empty(capacity, np.int64),
+        self.state = [lazy_zeros(size, NODE), lazy_zeros(size, np.float64),
+                      np.empty((capacity, 3)),
                       np.array([0, 0, -1, -1, 1, 0, int(reopen)], np.int64),
-                      np.array([np.inf, epsilon]), lazy_zeros(size, np.uint16),
-                      np.empty(1 << 16, np.int64)]
+                      np.array([np.inf, epsilon]), np.empty(1 << 16, np.int64)]
         self.hp, self.values, self.cols = heuristic_params(problem, heuristic_name, field)
         self.cos_b, self.sin_b = angle_tables(problem.lattice)
         goals, tails = problem.goals, problem.tail_cost
         self.goal_hp = np.array([goals[0][0], goals[0][1], goals[1][0], goals[1][1],
                                  tails.get(0, -1.0), tails.get(1, -1.0), problem.max_reach])
-        self.ints, self.floats = self.state[7], self.state[8]
+        self.ints, self.floats = self.state[3], self.state[4]
         self.goal_from_start = None
         for start in START_KEYS.values():
             for k, cost, _ in problem.expand(start):
@@ -530,21 +594,22 @@ class CompiledSearch:
             code = search_kernel(self.packed.tables, self.packed.covers, self.distance,
                                  self.prefix, problem.expander.swept, tuple(state), self.hp,
                                  self.cos_b, self.sin_b, self.values, self.cols, self.goal_hp,
-                                 max_expansions, self.scratch_ok, self.scratch_stamp)
+                                 max_expansions, self.scratch_ok, self.scratch_stamp,
+                                 self.packed.reach)
             if code == NEED_GOAL:
                 s = int(self.ints[2])
                 ix, iy, b, side = problem.unpack(s)
                 x, y = problem.terrain.centre(ix, iy)
                 cost = problem._goal_cost((x, y, problem.lattice.angle(b)), side, 0.0)
-                state[3][s] = -1.0 if cost is None else cost
+                state[1][s] = -1.0 if cost is None else cost
                 # near the goal these returns can come more often than CHUNK expansions
                 if time.perf_counter() > deadline:
                     return "time_limit"
-            elif code in (-1, -2):  # grow the heap (4, 5, 6) or INCONS (10)
-                for i in ((4, 5, 6) if code == -1 else (10,)):
-                    grown = np.empty(2 * len(state[i]), state[i].dtype)
-                    grown[:len(state[i])] = state[i]
-                    state[i] = grown
+            elif code in (-1, -2):  # grow the heap (2) or INCONS (5)
+                i = 2 if code == -1 else 5
+                grown = np.empty((2 * len(state[i]),) + state[i].shape[1:], state[i].dtype)
+                grown[:len(state[i])] = state[i]
+                state[i] = grown
             elif code == YIELD:
                 if self.ints[1] >= max_expansions:
                     return "expansion_limit"
@@ -557,19 +622,18 @@ class CompiledSearch:
 
     def lowest_pending(self) -> float:
         """min over OPEN ∪ INCONS of g + h (the denominator of ARA*'s bound)."""
-        dummy = np.empty(1)
         return rebuild_open(tuple(self.state), 1.0, False, self.hp, self.cos_b, self.sin_b,
-                            self.values, self.cols, dummy, dummy, np.empty(1, np.int64))[0]
+                            self.values, self.cols, np.empty((1, 3)))[0]
 
     def next_pass(self, epsilon: float) -> None:
         """Start the next pass at ``epsilon`` from OPEN ∪ INCONS (re-opening closed states
         instead of INCONS at ε = 1)."""
         state = self.state
         n = int(self.ints[0] + self.ints[5]) + 64
-        out = (np.empty(n), np.empty(n), np.empty(n, np.int64))
+        out = np.empty((n, 3))
         rebuild_open(tuple(state), epsilon, True, self.hp, self.cos_b, self.sin_b, self.values,
-                     self.cols, *out)
-        state[4], state[5], state[6] = out
+                     self.cols, out)
+        state[2] = out
         self.ints[6] = int(epsilon <= 1.0)
 
     def path(self) -> list[int]:
@@ -578,7 +642,7 @@ class CompiledSearch:
         if last < 0:
             return [self.goal_from_start, GOAL]
         path = [last, GOAL]
-        parent = self.state[1]
+        parent = self.state[0]["parent"]
         while True:
             code = int(parent[path[0]]) - 4
             path.insert(0, code)
@@ -615,7 +679,7 @@ def warm_up() -> None:
     global _warm
     if _warm:
         return
-    hp = np.zeros(24)
+    hp = np.zeros(HP_TURNING + 4)
     hp[:15] = [4, 8, 2, 0.01, 0, 0, 0.05, 0.11, 1.0, 0, 0, 0, 1, 0, 1]
     cs = np.ones(4)
     heuristic_value(10, hp, cs, cs, np.zeros(1), 1)
@@ -625,17 +689,15 @@ def warm_up() -> None:
     i64 = np.int64
     z = np.zeros(1, i64)
     zf = np.zeros(1)
-    tables = (z, z, z, z, z, z, z, z, z, zf, z, z)
+    tables = (z, z, z, z, z, z, z, z, z, zf, z, z, z, z, z)
     covers = (z, zf, z, z, z, zf, zf, z, z, z, z)
-    state = (np.zeros(8), np.zeros(8, i64), np.zeros(8, np.uint8), np.zeros(8), np.empty(8),
-             np.empty(8), np.empty(8, i64), np.array([0, 0, -1, -1, 1, 0, 1], i64),
-             np.array([np.inf, 1.0]), np.zeros(8, np.uint16), np.empty(8, i64))
+    state = (np.zeros(8, NODE), np.zeros(8), np.empty((8, 3)),
+             np.array([0, 0, -1, -1, 1, 0, 1], i64), np.array([np.inf, 1.0]),
+             np.empty(8, i64))
     push_seed(2, 0.1, 2, 1.0, state, hp, cs, cs, np.zeros(1), 1)
     search_kernel(tables, covers, np.zeros(1, np.float32), np.zeros(1, np.int32), True, state,
                   hp, cs, cs, np.zeros(1), 1, np.zeros(7), 0, np.zeros(1, np.bool_),
-                  np.zeros(1, i64))
-    rebuild_open(state, 1.0, False, hp, cs, cs, np.zeros(1), 1, np.empty(1), np.empty(1),
-                 np.empty(1, i64))
-    rebuild_open(state, 1.0, True, hp, cs, cs, np.zeros(1), 1, np.empty(8), np.empty(8),
-                 np.empty(8, i64))
+                  np.zeros(1, i64), np.zeros(1))
+    rebuild_open(state, 1.0, False, hp, cs, cs, np.zeros(1), 1, np.empty((1, 3)))
+    rebuild_open(state, 1.0, True, hp, cs, cs, np.zeros(1), 1, np.empty((8, 3)))
     _warm = True

@@ -372,7 +372,7 @@ class FootstepPlanner:
         final = 1.0 if planner != "weighted_astar" else eps0
         setup = time.perf_counter() - started
         remaining = max(0.0, limit - setup)
-        if self._compiled(settings, request):
+        if self._compiled(settings, request) and compiled_search.fits(problem):
             # A* (ε 1) and weighted A* (final = ε0) are ARA* with a single pass
             search = compiled_search.compiled_arastar(
                 problem, settings["heuristic"], eps0, final,
