@@ -209,3 +209,17 @@ def test_geodesic_heuristic_is_admissible_along_an_optimal_plan(small_world):
                                                "heuristic": "euclidean_step"}))
     start = min(problem.heuristic(k) for k in START_KEYS.values())
     assert start >= min(euclid.heuristic(k) for k in START_KEYS.values())
+
+
+def test_compiled_core_takes_only_maps_whose_keys_fit_its_records():
+    """The records' parent field is 32-bit: a map of 4,096 x 4,096 cells at 64 yaw bins has
+    2^31 state keys and goes to the Python core; one row less fits."""
+    from types import SimpleNamespace
+
+    from nao_footstep_planner import compiled_search
+
+    def problem(rows: int) -> SimpleNamespace:
+        return SimpleNamespace(terrain=SimpleNamespace(shape=(rows, 4096)), bins=64)
+
+    assert not compiled_search.fits(problem(4096))
+    assert compiled_search.fits(problem(4095))
