@@ -363,6 +363,16 @@ def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, 
         clear = dist[c] > reach[t]  # every landing and sweep of this stance is free
         n_out = 0
         for gi in range(group_start[t], group_start[t] + group_count[t]):
+            if clear:  # every candidate is free: each action's nominal entry
+                m = members[member_start[gi]]
+                seen = False
+                for j in range(n_out):
+                    if chosen[j] == m:
+                        seen = True
+                if not seen:
+                    chosen[n_out] = m
+                    n_out += 1
+                continue
             for mi in range(member_start[gi], member_start[gi] + member_count[gi]):
                 m = members[mi]
                 if scratch_stamp[m] == stamp:
@@ -371,10 +381,7 @@ def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, 
                     key = base + key_off[m]
                     node = nodes[key]
                     fl = node.flags & 3
-                    if fl == 0 and clear:
-                        fl = 1
-                        node.flags = (node.flags & ~np.uint8(3)) | 1
-                    elif fl == 0:
+                    if fl == 0:
                         target = c + cell_off[m]
                         fp = land[m]
                         free = _cells_free(dist, prefix, target, fp, covers)
@@ -382,7 +389,7 @@ def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, 
                         node.flags = (node.flags & ~np.uint8(3)) | fl
                     if fl == 2:
                         ok = False
-                    elif swept and not clear:
+                    elif swept:
                         ok = _cells_free(dist, prefix, c, sweep[m], covers)
                     else:
                         ok = True
