@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from nao_footstep_planner.cell_cover import TILE, CellCover, CellSet
+from nao_footstep_planner.cell_cover import TILE, CellCover, CellSet, differences
 from nao_footstep_planner.geometry import FootShape, convex_signed_distances
 from nao_footstep_planner.lattice import Lattice, StepTable
 from nao_footstep_planner.params import PlannerParams
@@ -61,6 +61,7 @@ class FootstepChecker:
         self.tolerance = tp.tolerance
         self.landings: dict[int, float | None] = {}  # by state key (see planner)
         self._footprints: dict[tuple[int, int], CellSet] = {}
+        self._footprint_covers: dict[tuple[int, int], CellCover] | None = None
         self._quick = int(math.ceil(QUICK_RADIUS / self.cell))
         self._hmax: np.ndarray | None = None
 
@@ -129,16 +130,36 @@ class FootstepChecker:
         table.sweeps.update(zip(missing, self.table_sweeps(table, missing), strict=True))
 
     def fill_covers(self, table: StepTable, entries: list[int]) -> None:
-        """Compute the missing ``table.covers`` of ``entries``: the 2D covers of their hulls
-        (:func:`~nao_footstep_planner.sweeps.hull_covers`), in one batch."""
+        """Compute the missing ``table.covers`` of ``entries``, in one batch: the 2D covers of
+        their hulls (:func:`~nao_footstep_planner.sweeps.hull_covers`) without the cells of the
+        landing footprint and, for a lattice stance, of the stance footprint.
+
+        The search tests a step's sweep only after its landing footprint was found free (with
+        the very footprint cover subtracted here), from a stance whose footprint is free (a
+        lattice state is reached only by a free landing; a start stance is checked at the
+        request), so the cells under the two grown soles need no second test. What is left of
+        a hull is a few slivers (2-110 cells of about 1,700), for a sideways step often none."""
         missing = [e for e in entries if e not in table.covers]
         covers = hull_covers(self.grown, self.cell, TILE, table.stance_offset,
                              table.stance_side, self._landings(table, missing))
-        table.covers.update(zip(missing, covers, strict=True))
+        footprints = self.footprint_covers()
+        swing = 1 - table.stance_side
+        fx, fy, theta = table.stance_offset
+        b = self.lattice.angle_bin(theta)
+        on_lattice = fx == 0.0 and fy == 0.0 and self.lattice.angle(b) == theta
+        stance = [(footprints[(b, table.stance_side)], 0, 0)] if on_lattice else []
+        removed = []
+        for e in missing:
+            dix, diy, tb, _ = table.rows[e]
+            removed.append([(footprints[(tb, swing)], dix, diy), *stance])
+        table.covers.update(zip(missing, differences(covers, removed, self.cell, TILE),
+                                strict=True))
 
     def footprint_covers(self) -> dict[tuple[int, int], CellCover]:
         """2D covers of the margin-grown sole (plus half a cell diagonal) of every yaw bin and
-        side, by (bin, side): the same cells as :meth:`footprint`."""
+        side, by (bin, side): the same cells as :meth:`footprint` (computed once)."""
+        if self._footprint_covers is not None:
+            return self._footprint_covers
         keys, polygons, anchors = [], [], []
         for side in (0, 1):
             ox, oy = self.grown.centre_offset(side)
@@ -150,7 +171,8 @@ class FootstepChecker:
                 anchors.append((round((cs * ox - sn * oy) / self.cell),
                                 round((sn * ox + cs * oy) / self.cell)))
         covers = polygon_covers(polygons, np.array(anchors, int), self.cell, TILE)
-        return dict(zip(keys, covers, strict=True))
+        self._footprint_covers = dict(zip(keys, covers, strict=True))
+        return self._footprint_covers
 
     def _landings(self, table: StepTable, entries: list[int]) -> list[tuple[float, float,
                                                                             float]]:
@@ -242,7 +264,7 @@ class FootstepChecker:
         cx, cy = t.centre(ix, iy)
         stance = (stance[0] - cx, stance[1] - cy, stance[2])
         landing = (landing[0] - cx, landing[1] - cy, landing[2])
-        if self.is_2d:  # the hull cells, as in the search (those under the soles included)
+        if self.is_2d:  # all hull cells (the search leaves out those under the soles)
             cover = hull_covers(self.grown, self.cell, TILE, stance, stance_side, [landing])[0]
             return not self._runs_blocked(ix, iy, cover=cover)
         return self.transition_ok(ix, iy, z_stance, self.sweep(stance, stance_side, landing))

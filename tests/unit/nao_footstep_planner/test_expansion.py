@@ -83,6 +83,37 @@ def test_hull_covers_hold_exactly_the_hull_cells(lattice, probe, side, b):
             assert near <= exact
 
 
+@pytest.mark.parametrize(("side", "b"), [(RIGHT, 0), (LEFT, 9), (RIGHT, 37)])
+def test_sweep_covers_leave_out_exactly_the_two_footprints(lattice, probe, side, b):
+    """A table's sweep covers hold the hull cells outside the stance's and the landing's
+    footprints (which the search has found free before it tests a sweep), and every such
+    cell lies in a tile disc; an empty rest is always free."""
+    table = lattice.table(side, b)
+    entries = table.candidates()
+    probe.fill_covers(table, entries)
+    stance = probe.footprint(table.stance_offset, side)
+    stance_cells = set(zip(stance.cols.tolist(), stance.rows.tolist(), strict=True))
+    sizes = []
+    for entry in entries[::5]:
+        x, y, tb = landing_of(table, entry)
+        landing = probe.footprint((x, y, lattice.angle(tb)), 1 - side)
+        landing_cells = set(zip(landing.cols.tolist(), landing.rows.tolist(), strict=True))
+        expected = hull_cells(probe, table, entry) - stance_cells - landing_cells
+        cover = table.covers[entry]
+        got = {(c, r) for r, first, last in cover.runs.tolist() for c in range(first, last + 1)}
+        assert got == expected
+        sizes.append(len(got))
+        ec, er, radius = cover.enclosing
+        if not got:
+            assert radius < 0
+            continue
+        assert max(math.hypot(c - ec, r - er) for c, r in got) * CELL <= radius + 1e-12
+        for c, r in got:
+            assert any(math.hypot(c - tc, r - tr) * CELL <= rad + 1e-12
+                       for tc, tr, rad, _ in cover.tiles.tolist())
+    assert max(sizes) > 0
+
+
 def test_cells_free_equals_the_cell_by_cell_test(lattice, probe):
     rng = np.random.default_rng(3)
     grid = (rng.random((160, 160)) < 0.004).astype(np.int8) * 100  # scattered single cells
