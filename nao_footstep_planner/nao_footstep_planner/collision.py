@@ -17,9 +17,9 @@ its **inverse height map** (IHM): the lowest point of the robot above the stance
 cell, ``min(swing_height, ihm_slope * distance to the landing sole)``.
 
 - 2D: every hull cell must be free (an obstacle of unknown height can not be stepped over).
-  The cells under the two soles may be counted in or not: they lie in the two (checked)
-  footprints. The search tests the hulls' covers (``sweeps.hull_covers``), built for all
-  candidate steps of a table at once.
+  The cells under the two grown soles lie in the two footprints, which the search has found
+  free before it tests a sweep, so its sweep covers (:meth:`FootstepChecker.fill_covers`,
+  built for all candidate steps of a table at once) hold only the hull cells outside them.
 - Height map: the step is safe iff ``IHM(u, v) + z_stance + tolerance >= h(u, v)`` for all
   hull cells (the seed's whole-body check), so thin low bars under the swing are fine; the
   landing height must also stay within ``step_up`` / ``step_down`` of the stance sole.

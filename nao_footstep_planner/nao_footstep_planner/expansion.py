@@ -7,9 +7,9 @@ of the lattice cell in the padded map arrays, so a table entry is a constant key
 constant cell offset from its stance state. The adaptive node expansion is the lattice's
 (:mod:`~nao_footstep_planner.lattice`): per action, the nominal entry or else the nearest viable
 alternative. Landing results are cached per state key for the life of the map. The sweeps
-(2D: hull covers) of a table's candidate entries are built in one batch when the table is
-first compiled (:meth:`FootstepPlanner.warm_up` builds them all up front), and a map width's
-tables are compiled once, when its first map arrives.
+(2D: covers of the hull cells outside the two footprints) of a table's candidate entries are
+built in one batch when the table is first compiled (:meth:`FootstepPlanner.warm_up` builds
+them all up front), and a map width's tables are compiled once, when its first map arrives.
 """
 
 from __future__ import annotations
