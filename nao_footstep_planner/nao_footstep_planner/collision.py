@@ -136,22 +136,26 @@ class FootstepChecker:
 
         The search tests a step's sweep only after its landing footprint was found free (with
         the very footprint cover subtracted here), from a stance whose footprint is free (a
-        lattice state is reached only by a free landing; a start stance is checked at the
-        request), so the cells under the two grown soles need no second test. What is left of
-        a hull is a few slivers (2-110 cells of about 1,700), for a sideways step often none."""
+        lattice state is reached only by a free landing), so the cells under the two grown
+        soles need no second test. What is left of a hull is a few slivers (2-110 cells of
+        about 1,700), for a sideways step often none. The tables of continuous start stances,
+        built per request and used for one expansion, keep their whole hulls (cheaper to
+        build)."""
         missing = [e for e in entries if e not in table.covers]
         covers = hull_covers(self.grown, self.cell, TILE, table.stance_offset,
                              table.stance_side, self._landings(table, missing))
-        footprints = self.footprint_covers()
-        swing = 1 - table.stance_side
         fx, fy, theta = table.stance_offset
         b = self.lattice.angle_bin(theta)
-        on_lattice = fx == 0.0 and fy == 0.0 and self.lattice.angle(b) == theta
-        stance = [(footprints[(b, table.stance_side)], 0, 0)] if on_lattice else []
+        if not (fx == 0.0 and fy == 0.0 and self.lattice.angle(b) == theta):
+            table.covers.update(zip(missing, covers, strict=True))
+            return
+        footprints = self.footprint_covers()
+        swing = 1 - table.stance_side
+        stance = (footprints[(b, table.stance_side)], 0, 0)
         removed = []
         for e in missing:
             dix, diy, tb, _ = table.rows[e]
-            removed.append([(footprints[(tb, swing)], dix, diy), *stance])
+            removed.append([(footprints[(tb, swing)], dix, diy), stance])
         table.covers.update(zip(missing, differences(covers, removed, self.cell, TILE),
                                 strict=True))
 
