@@ -180,7 +180,7 @@ def test_topic_hz_and_bw_report_rate_and_bandwidth(talker):
     lines = re.findall(r"^(average rate|no new messages)", hz, re.MULTILINE)
     while lines and lines[0] == "no new messages":  # before (or right at) the first message
         lines.pop(0)
-    assert 1 <= len(lines) <= 2 and lines[-1] == "average rate", hz
+    assert lines == ["average rate", "average rate"], hz
     assert 0.5 * TALKER_RATE_HZ < rates[-1] < 1.5 * TALKER_RATE_HZ
     assert bw.startswith("Subscribed to [/foot_pressure]\n")
     reports = re.findall(r"^([0-9.]+) (B|KB)/s from (\d+) messages$", bw, re.MULTILINE)
@@ -189,6 +189,24 @@ def test_topic_hz_and_bw_report_rate_and_bandwidth(talker):
     bytes_per_second = float(value) * (1000 if unit == "KB" else 1)
     # FootPressure in CDR is well over 100 bytes, at 20 Hz: at least 1 KB/s.
     assert int(count) >= 2 and bytes_per_second > 1000
+
+
+def test_topic_hz_count_counts_measurements_on_a_slow_topic():
+    """At 0.7 Hz most one-second reports hold at most one new message. --count 1 must wait
+    for a measured rate (it ended on the first "no new messages" after a message came)."""
+    publisher = subprocess.Popen([NAO, "topic", "pub", "-r", "0.7", "-p", "0", "/cli_slow",
+                                  "std_msgs/msg/String", "{data: slow}"],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        hz = ok("topic", "hz", "/cli_slow", "--count", "1", "--timeout", "30", timeout=90)
+    finally:
+        publisher.send_signal(signal.SIGINT)
+        _, err = publisher.communicate(timeout=30)
+    assert "Traceback" not in err, err
+    rates = [float(m) for m in re.findall(r"^average rate: ([0-9.]+)$", hz, re.MULTILINE)]
+    assert len(rates) == 1, hz
+    assert hz.rstrip().splitlines()[-2].startswith("average rate"), hz
+    assert 0.4 < rates[0] < 1.0, hz
 
 
 def test_topic_hz_of_a_silent_topic_ends_with_an_error(talker):

@@ -136,8 +136,8 @@ def _add_bounds(parser: argparse.ArgumentParser) -> None:
                         help="seconds to wait for the topic to appear, then for its first "
                              f"message (default {_graph.DEFAULT_TIMEOUT:g})")
     parser.add_argument("-n", "--count", type=int, default=None, metavar="N",
-                        help="exit after N reports (one a second; the seconds before the "
-                             "topic's first message do not count)")
+                        help="exit after N measurements (one report a second; the reports "
+                             "without one, before the topic's second message, do not count)")
     parser.add_argument("--duration", type=float, default=None,
                         help="exit after this many seconds of measuring")
 
@@ -409,7 +409,8 @@ def rclpy_ok() -> bool:
 def _measure(args: argparse.Namespace, on_message: Any, report: Any, name: str) -> int:
     """Run a raw subscription on the topic, calling ``report()`` once a second.
 
-    ``--count`` counts the reports from the first one after a message came, and no message
+    ``report()`` returns whether it printed a measurement; ``--count`` counts those (a report
+    of "no new messages" or "waiting for more messages" does not count), and no message
     within ``--timeout`` of subscribing is an error (a topic can exist, with a publisher, and
     publish nothing)."""
     if args.message_type:
@@ -439,9 +440,8 @@ def _measure(args: argparse.Namespace, on_message: Any, report: Any, name: str) 
         reports = 0
         while True:
             session.spin_for(1.0)
-            report()
+            reports += bool(report())
             sys.stdout.flush()
-            reports += received[0] > 0
             elapsed = time.monotonic() - start
             if args.count is not None and reports >= args.count:
                 break
@@ -465,10 +465,10 @@ def _hz(args: argparse.Namespace) -> int:
         times.append(stamp)
         total[0] += 1
 
-    def report() -> None:
+    def report() -> bool:
         if total[0] == reported[0] or len(times) < 2:
             print("no new messages")
-            return
+            return False
         reported[0] = total[0]
         intervals = [b - a for a, b in zip(list(times)[:-1], list(times)[1:], strict=True)]
         mean = sum(intervals) / len(intervals)
@@ -477,6 +477,7 @@ def _hz(args: argparse.Namespace) -> int:
         print(f"average rate: {rate:.3f}\n"
               f"\tmin: {min(intervals):.3f}s max: {max(intervals):.3f}s "
               f"std dev: {std:.5f}s window: {len(intervals) + 1}")
+        return True
 
     return _measure(args, on_message, report, "hz")
 
@@ -494,10 +495,10 @@ def _bw(args: argparse.Namespace) -> int:
     def on_message(stamp: float, size: int) -> None:
         samples.append((stamp, size))
 
-    def report() -> None:
+    def report() -> bool:
         if len(samples) < 2:
             print("no new messages" if not samples else "waiting for more messages")
-            return
+            return False
         span = time.monotonic() - samples[0][0]
         sizes = [size for _, size in samples]
         rate = sum(sizes) / span if span > 0 else 0.0
@@ -505,5 +506,6 @@ def _bw(args: argparse.Namespace) -> int:
         print(f"{_format_bytes(rate)}/s from {len(sizes)} messages\n"
               f"\tMessage size mean: {_format_bytes(mean)} min: {_format_bytes(min(sizes))} "
               f"max: {_format_bytes(max(sizes))}")
+        return True
 
     return _measure(args, on_message, report, "bw")
