@@ -164,13 +164,16 @@ class FootstepProblem:
         return ix, iy, b, side
 
     def foot_pose(self, key: int) -> FootPose:
-        """Grid-frame pose of a state (starts included)."""
+        """Grid-frame pose of a state the search reached (starts included)."""
         for side, start_key in START_KEYS.items():
             if key == start_key:
                 return FootPose(side, *self.starts[side], self.start_z[side])
         ix, iy, b, side = self.unpack(key)
         x, y = self.terrain.centre(ix, iy)
-        z = self.checker.landing(ix, iy, b, side, key)
+        # a state on a path (or expanded) was reached by a free landing; on a 2D map a free
+        # sole rests at 0 (looking it up cost 0.2 ms per step for the compiled core's plans,
+        # whose landing results are not in the checker's cache)
+        z = 0.0 if self.checker.is_2d else self.checker.landing(ix, iy, b, side, key)
         return FootPose(side, x, y, self.lattice.angle(b), z)
 
     # --- SearchProblem ----------------------------------------------------------------------
@@ -289,7 +292,7 @@ class FootstepPlanner:
 
     def warm_up(self) -> None:
         """Build every step table and the 2D sweep covers of all its candidate steps (nominal
-        and alternatives) now (a second or two) instead of during the first requests. Both
+        and alternatives) now (4-7 s) instead of during the first requests. Both
         depend on the parameters only; height-map sweeps are built per table on first use.
         From then on, each new map also gets its width-dependent tables (once per width, about
         0.1 s) and the dijkstra heuristic's coarse graph built when it is set. The objects
