@@ -112,6 +112,34 @@ def feet(start: tuple[float, float, float], goal: tuple[float, float, float]) ->
     return PlanRequest(left, right, goal)
 
 
+def host_speed() -> dict:
+    """A fixed workload timed on this host, so that runs on the shared hosts (whose speed
+    varies up to 3x within a day) can be compared: a pure-Python loop like the planner's
+    Python side, and random look-ups in a 200 MB array like the compiled search's memory
+    traffic; median of 5, in ms."""
+    rng = np.random.default_rng(0)
+    big = np.ones(25_000_000)  # written: untouched zero pages would all be one page
+    index = rng.integers(0, len(big), 2_000_000)
+
+    def python_loop() -> None:
+        table: dict[int, float] = {}
+        for i in range(200_000):
+            table[i % 5003] = table.get(i % 4001, 0.0) + math.hypot(i, 1.0)
+
+    def lookups() -> None:
+        big[index].sum()
+
+    out = {}
+    for name, work in (("python_loop_ms", python_loop), ("random_lookups_ms", lookups)):
+        times = []
+        for _ in range(5):
+            t = time.perf_counter()
+            work()
+            times.append(1000 * (time.perf_counter() - t))
+        out[name] = round(statistics.median(times), 2)
+    return out
+
+
 def load_average() -> str:
     try:
         return " ".join(Path("/proc/loadavg").read_text().split()[:3])
@@ -315,7 +343,8 @@ def main() -> int:
     results: dict = {"command": COMMAND, "date": datetime.now(UTC).isoformat(),
                      "machine": f"{platform.machine()}, {platform.python_version()}",
                      "time_limit_s": limit, "repeats": repeats,
-                     "lattice_warm_up_s": warm_up, "maps": {}}
+                     "lattice_warm_up_s": warm_up, "host_speed_before": host_speed(),
+                     "maps": {}}
     if RESULTS.exists():  # the --proof, --sweep and --deficit sections (each dated) stay
         previous = json.loads(RESULTS.read_text())
         results.update({k: previous[k] for k in ("proved_optimum", "epsilon_sweep",
@@ -346,6 +375,8 @@ def main() -> int:
             "loadavg_before": load_before, "loadavg_after": load_average()}
     results.update(local_results(planner, all_maps, 20 if args.quick else 60, repeats))
     print("local planner", results["local_planner"], flush=True)
+    results["host_speed_after"] = host_speed()
+    print("host speed", results["host_speed_before"], results["host_speed_after"])
     RESULTS.parent.mkdir(parents=True, exist_ok=True)
     RESULTS.write_text(json.dumps(results, indent=1))
     print(f"wrote {RESULTS}")
