@@ -1,6 +1,6 @@
 """A compiled (numba) A*, weighted A* and ARA* on the 2D lattice: the same graph as
 :class:`~nao_footstep_planner.planner.FootstepProblem` with
-:class:`~nao_footstep_planner.expansion.Expander`, at 3.5-5 µs per expansion (the Python core:
+:class:`~nao_footstep_planner.expansion.Expander`, at 3-6 µs per expansion (the Python core:
 25-50 µs).
 
 The Python core (:mod:`~nao_footstep_planner.search`) stays the reference and runs everything

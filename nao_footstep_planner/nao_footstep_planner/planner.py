@@ -292,7 +292,7 @@ class FootstepPlanner:
 
     def warm_up(self) -> None:
         """Build every step table and the 2D sweep covers of all its candidate steps (nominal
-        and alternatives) now (4-7 s) instead of during the first requests. Both
+        and alternatives) now (5-7 s) instead of during the first requests. Both
         depend on the parameters only; height-map sweeps are built per table on first use.
         From then on, each new map also gets its width-dependent tables (once per width, about
         0.1 s) and the dijkstra heuristic's coarse graph built when it is set. The objects
