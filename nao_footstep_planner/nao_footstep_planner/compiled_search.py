@@ -45,6 +45,7 @@ import time
 import numpy as np
 from numba import njit
 
+from nao_footstep_planner.cell_cover import SLACK
 from nao_footstep_planner.expansion import Expander
 from nao_footstep_planner.search import GOAL, SearchResult, anytime_passes
 
@@ -129,20 +130,19 @@ class PackedTables:
         self.n_candidates = len(key_off)
         # per table: the largest distance from the stance cell centre to a cell of any of its
         # candidates' landing or sweep covers [m]: farther from every blocked cell, all free
-        width, cell = expander.width, expander.lattice.cell
-
-        def bound(offset: int, radius: float) -> float:
-            drow = round(offset / width)
-            return math.hypot(offset - drow * width, drow) * cell + radius
-
+        footprints, cell = expander.checker.footprint_covers(), expander.lattice.cell
         reach = []
         for side in (0, 1):
             for b in range(bins):
                 ct = expander.compiled(side, b)
-                far = [bound(off + fp.centre, fp.radius)
-                       for off, fp in zip(ct.cell_offsets, ct.landing, strict=True)]
-                far += [bound(sw.centre, sw.radius) for sw in ct.sweeps if sw is not None]
-                reach.append(max(far, default=0.0))
+                far = 0.0
+                for e in ct.entries:
+                    dix, diy, tb, _ = ct.table.rows[e]
+                    ec, er, radius = footprints[(tb, ct.swing)].enclosing
+                    far = max(far, math.hypot(dix + ec, diy + er) * cell + radius)
+                    ec, er, radius = ct.table.covers[e].enclosing
+                    far = max(far, math.hypot(ec, er) * cell + radius)
+                reach.append(far + SLACK)
         self.reach = np.array(reach)
 
 
