@@ -137,9 +137,9 @@ class PackedTables:
                 ct = expander.compiled(side, b)
                 far = 0.0
                 for e in ct.entries:
-                    dix, diy, tb, _ = ct.table.rows[e]
+                    to_x, to_y, tb, _ = ct.table.rows[e]
                     ec, er, radius = footprints[(tb, ct.swing)].enclosing
-                    far = max(far, math.hypot(dix + ec, diy + er) * cell + radius)
+                    far = max(far, math.hypot(to_x + ec, to_y + er) * cell + radius)
                     ec, er, radius = ct.table.covers[e].enclosing
                     far = max(far, math.hypot(ec, er) * cell + radius)
                 reach.append(far + SLACK)
@@ -555,6 +555,9 @@ class CompiledSearch:
 
         self.problem = problem
         self.deadline, self.max_expansions = deadline, max_expansions
+        if not fits(problem):
+            raise ValueError("the map has too many states for the compiled core's 32-bit "
+                             "parent field: plan in the Python core")
         reopen = epsilon <= 1.0
         expander = problem.expander
         self.packed = packed_tables(expander)

@@ -77,6 +77,10 @@ class Expander:
     def cell(self, ix: int, iy: int) -> int:
         return iy * self.width + ix
 
+    def footprint_free(self, cell: int, b: int, side: int) -> bool:
+        """Whether the 2D footprint of a lattice pose (the search's landing test) is free."""
+        return cells_free(self.distance, self.prefix, cell, self._footprints[(b, side)])
+
     # --- compilation --------------------------------------------------------------------------
     def compiled(self, stance_side: int, b: int) -> CompiledTable:
         """The compiled lattice table of a stance of ``stance_side`` with yaw bin ``b``."""

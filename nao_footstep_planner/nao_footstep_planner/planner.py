@@ -146,8 +146,14 @@ class FootstepProblem:
             cx, cy = self.terrain.centre(ix, iy)
             offset = (pose[0] - cx, pose[1] - cy, pose[2])
             b = lattice.angle_bin(pose[2])
-            if max(abs(offset[0]), abs(offset[1]), abs(wrap(pose[2] - lattice.angle(b)))) < 1e-9:
-                compiled = expander.compiled(side, b)  # a lattice pose (e.g. a planned step)
+            on_lattice = max(abs(offset[0]), abs(offset[1]),
+                             abs(wrap(pose[2] - lattice.angle(b)))) < 1e-9
+            # a lattice pose (e.g. a planned step); in 2D its table's sweeps leave out the
+            # stance footprint, so that exact footprint must be free too (it differs from
+            # the start check's only in a cell on its boundary, if ever)
+            if on_lattice and (not expander.is_2d
+                               or expander.footprint_free(expander.cell(ix, iy), b, side)):
+                compiled = expander.compiled(side, b)
             else:
                 compiled = expander.compile(lattice.build_table(side, offset, near_actions=True),
                                             eager=False)

@@ -223,3 +223,30 @@ def test_compiled_core_takes_only_maps_whose_keys_fit_its_records():
 
     assert not compiled_search.fits(problem(4096))
     assert compiled_search.fits(problem(4095))
+    with pytest.raises(ValueError, match="32-bit"):  # and a direct caller is refused
+        compiled_search.CompiledSearch(problem(4096), "dijkstra", 1.0, math.inf, 10)
+
+
+def test_replanning_from_planned_steps_uses_their_lattice_tables(small_world, plan_checker):
+    """Start feet on lattice poses (two steps of a plan) take the lattice step tables, whose
+    sweeps leave out the stance footprint, after the exact footprint test; the plan from
+    there is valid and no dearer than the rest of the first plan."""
+    from nao_footstep_planner.geometry import LEFT
+
+    planner, grid, _ = small_world
+    first = planner.plan(REQUEST)
+    assert first.success, first.message
+    a, b = first.steps[3], first.steps[4]
+    left, right = (a, b) if a.side == LEFT else (b, a)
+    request = PlanRequest(left.pose, right.pose, REQUEST.goal, heuristic="euclidean_step",
+                          time_limit=120.0)
+    problem, _ = planner.prepare(request)
+    expander = planner.expanders["2d"]
+    for side, key in START_KEYS.items():
+        table, _ = problem._start_tables[key]
+        b_side = planner.lattice.angle_bin((left if side == LEFT else right).theta)
+        assert table is expander.compiled(side, b_side)
+    again = planner.plan(request)
+    assert again.success, again.message
+    plan_checker(again, planner.params, grid)
+    assert again.cost <= first.cost
