@@ -404,8 +404,9 @@ class _Steps:
         else:
             done = handle.get_result_async()
             count = len(plan.footsteps)
-            if not self.wait(done.done, lambda: f", footstep {monitor.current_step + 1} of "
-                             f"{count}"):
+            # after the last step the feedback index is the step count (the walk closes)
+            if not self.wait(done.done, lambda: ", footstep "
+                             f"{min(monitor.current_step + 1, count)} of {count}"):
                 result.steps_done = monitor.current_step  # the one in progress is not done
                 return False
             answer = done.result().result
