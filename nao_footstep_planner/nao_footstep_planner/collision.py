@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from nao_footstep_planner.cell_cover import TILE, CellCover, CellSet, differences
+from nao_footstep_planner.cell_cover import TILE, CellCover, CellSet, cover_cells, differences
 from nao_footstep_planner.geometry import FootShape, convex_signed_distances
 from nao_footstep_planner.lattice import Lattice, StepTable
 from nao_footstep_planner.params import PlannerParams
@@ -280,8 +280,5 @@ class FootstepChecker:
         if cover is None:
             centre = np.rint(polygon.mean(axis=0) / self.cell).astype(int)
             cover = polygon_covers([polygon], centre[None], self.cell, TILE)[0]
-        rows, first, last = cover.runs.T
-        count = last - first + 1
-        cols = np.repeat(first, count) + np.arange(int(count.sum())) - np.repeat(
-            np.cumsum(count) - count, count)
-        return bool(self.terrain.blocked[iy + np.repeat(rows, count), ix + cols].any())
+        cols, rows = cover_cells(cover)
+        return bool(self.terrain.blocked[iy + rows, ix + cols].any())

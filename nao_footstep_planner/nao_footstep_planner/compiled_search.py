@@ -80,6 +80,10 @@ class PackedTables:
         key_off, cell_off, costs, land, sweep = [], [], [], [], []
         dix, diy, to_bin = [], [], []
         member_start, member_count, members = [], [], []
+        # per table: the largest distance from the stance cell centre to a cell of any of its
+        # candidates' landing or sweep covers [m]: farther from every blocked cell, all free
+        footprints, cell = expander.checker.footprint_covers(), expander.lattice.cell
+        reach = []
         for side in (0, 1):
             for b in range(bins):
                 ct = expander.compiled(side, b)
@@ -89,11 +93,17 @@ class PackedTables:
                 key_off += ct.key_offsets
                 cell_off += ct.cell_offsets
                 costs += ct.costs
+                far = 0.0
                 for e in ct.entries:
-                    row = ct.table.rows[e]
-                    dix.append(row[0])
-                    diy.append(row[1])
-                    to_bin.append(row[2])
+                    to_x, to_y, tb, _ = ct.table.rows[e]
+                    dix.append(to_x)
+                    diy.append(to_y)
+                    to_bin.append(tb)
+                    ec, er, radius = footprints[(tb, ct.swing)].enclosing
+                    far = max(far, math.hypot(to_x + ec, to_y + er) * cell + radius)
+                    ec, er, radius = ct.table.covers[e].enclosing
+                    far = max(far, math.hypot(ec, er) * cell + radius)
+                reach.append(far + SLACK)
                 land += [cover_id(c) for c in ct.landing]
                 sweep += [cover_id(c) for c in ct.sweeps]
                 group_start.append(len(member_start))
@@ -128,21 +138,6 @@ class PackedTables:
                        np.array(run_start, i64), np.array(run_count, i64),
                        np.ascontiguousarray(runs_a[:, 0]), np.ascontiguousarray(runs_a[:, 1]))
         self.n_candidates = len(key_off)
-        # per table: the largest distance from the stance cell centre to a cell of any of its
-        # candidates' landing or sweep covers [m]: farther from every blocked cell, all free
-        footprints, cell = expander.checker.footprint_covers(), expander.lattice.cell
-        reach = []
-        for side in (0, 1):
-            for b in range(bins):
-                ct = expander.compiled(side, b)
-                far = 0.0
-                for e in ct.entries:
-                    to_x, to_y, tb, _ = ct.table.rows[e]
-                    ec, er, radius = footprints[(tb, ct.swing)].enclosing
-                    far = max(far, math.hypot(to_x + ec, to_y + er) * cell + radius)
-                    ec, er, radius = ct.table.covers[e].enclosing
-                    far = max(far, math.hypot(ec, er) * cell + radius)
-                reach.append(far + SLACK)
         self.reach = np.array(reach)
 
 
@@ -242,6 +237,17 @@ def _dijkstra_value(x, y, b, side, hp, cos_b, sin_b, field, field_cols) -> float
         return np.inf
     walking = walk * max(d - half, math.hypot(x - own_x, y - own_y)) + tail
     return max(walking, hp[HP_TURNING + b])
+
+
+@njit(cache=True, inline="always")
+def _add_once(chosen, n, m) -> int:
+    """Append candidate ``m`` to ``chosen[:n]`` unless it is there (actions can share an
+    alternative); the new count."""
+    for j in range(n):
+        if chosen[j] == m:
+            return n
+    chosen[n] = m
+    return n + 1
 
 
 @njit(cache=True, inline="always")
@@ -365,13 +371,7 @@ def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, 
         for gi in range(group_start[t], group_start[t] + group_count[t]):
             if clear:  # every candidate is free: each action's nominal entry
                 m = members[member_start[gi]]
-                seen = False
-                for j in range(n_out):
-                    if chosen[j] == m:
-                        seen = True
-                if not seen:
-                    chosen[n_out] = m
-                    n_out += 1
+                n_out = _add_once(chosen, n_out, m)
                 continue
             for mi in range(member_start[gi], member_start[gi] + member_count[gi]):
                 m = members[mi]
@@ -396,13 +396,7 @@ def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, 
                     scratch_stamp[m] = stamp
                     scratch_ok[m] = ok
                 if ok:
-                    seen = False
-                    for j in range(n_out):
-                        if chosen[j] == m:
-                            seen = True
-                    if not seen:
-                        chosen[n_out] = m
-                        n_out += 1
+                    n_out = _add_once(chosen, n_out, m)
                     break
         for j in range(n_out):
             m = chosen[j]
