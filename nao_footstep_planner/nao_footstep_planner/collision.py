@@ -210,7 +210,8 @@ class FootstepChecker:
         cx, cy = t.centre(ix, iy)
         local = (pose[0] - cx, pose[1] - cy, pose[2])
         if self.is_2d:  # the cells of footprint(), as row runs
-            if self._runs_blocked(ix, iy, self.grown.corners(local, side)):
+            corners = self.grown.corners(local, side)
+            if not self._clear(ix, iy, corners) and self._runs_blocked(ix, iy, corners):
                 return None, "in collision (occupied, unknown or off-map cells under the foot)"
             return 0.0, ""
         return self._land(ix, iy, self.footprint(local, side))
@@ -269,9 +270,29 @@ class FootstepChecker:
         stance = (stance[0] - cx, stance[1] - cy, stance[2])
         landing = (landing[0] - cx, landing[1] - cy, landing[2])
         if self.is_2d:  # all hull cells (the search leaves out those under the soles)
+            corners = np.vstack([self.grown.corners(stance, stance_side),
+                                 self.grown.corners(landing, 1 - stance_side)])
+            if self._clear(ix, iy, corners):
+                return True
             cover = hull_covers(self.grown, self.cell, TILE, stance, stance_side, [landing])[0]
             return not self._runs_blocked(ix, iy, cover=cover)
         return self.transition_ok(ix, iy, z_stance, self.sweep(stance, stance_side, landing))
+
+    def _clear(self, ix: int, iy: int, points: np.ndarray) -> bool:
+        """Whether the distance map alone shows free every cell within half a cell diagonal
+        of the convex hull of ``points`` (N, 2) [m, relative to the centre of cell (ix, iy)]
+        (2D; the anchor's circumcircle test): with ``a`` the cell nearest the points' mean, all
+        those cells' centres lie within ``r = max_k ‖p_k - a‖ + half diagonal`` of ``a``'s
+        centre (the farthest point of a convex polygon is a vertex), so they are free if the
+        nearest blocked cell centre is farther than ``r``."""
+        c = self.cell
+        ai, aj = (int(v) for v in np.rint(points.mean(axis=0) / c))
+        r = float(np.max(np.hypot(points[:, 0] - ai * c, points[:, 1] - aj * c)))
+        distance = self.terrain.distance
+        row, col = iy + aj, ix + ai
+        if not (0 <= row < distance.shape[0] and 0 <= col < distance.shape[1]):
+            return False
+        return float(distance[row, col]) > r + self.half_diag + 1e-6  # float32 distances
 
     def _runs_blocked(self, ix: int, iy: int, polygon: np.ndarray | None = None,
                       cover: CellCover | None = None) -> bool:

@@ -32,6 +32,9 @@ from nao_footstep_planner.search import GOAL, anytime_search, gc_paused
 
 Pose = tuple[float, float, float]
 BACK_OFF = 0.1  # m: how far the intermediate goal moves back when its feet would collide
+# expansions before the budget applies: a cycle whose set-up used up its budget still returns
+# its first steps (0.2-1.6 ms of Python expansions)
+MIN_EXPANSIONS = 16
 
 
 @dataclass
@@ -90,6 +93,9 @@ class LocalPlanner:
         lookahead = self.params.lookahead
         while True:
             goal = intermediate_goal(path, centre, lookahead, final_yaw)
+            if lookahead >= 2 * BACK_OFF and not self._goal_free(goal):
+                lookahead -= BACK_OFF  # only the goal soles' checks, not a whole set-up
+                continue
             request = PlanRequest(start_left, start_right, goal, planner="weighted_astar",
                                   initial_epsilon=self.params.epsilon,
                                   heuristic=self.params.heuristic)
@@ -106,11 +112,14 @@ class LocalPlanner:
         search = anytime_search(problem, list(START_KEYS.values()),
                                 initial_epsilon=self.params.epsilon,
                                 final_epsilon=self.params.epsilon, time_limit=remaining,
-                                keep_best=True)
+                                keep_best=True, min_expansions=MIN_EXPANSIONS)
         solution = search.solution
         path_keys = solution.path if solution else search.best_path
-        if not path_keys:
-            return LocalPlan(False, "no step possible from the current feet", goal=goal,
+        if not path_keys or len(path_keys) < 2:  # none, or only a start stance
+            message = ("no step possible from the current feet" if search.stop_reason ==
+                       "exhausted" else f"no step nearer to the intermediate goal within the "
+                       f"budget ({search.expansions} states expanded)")
+            return LocalPlan(False, message, goal=goal,
                              expansions=search.expansions, time=time.perf_counter() - started)
         terrain = problem.terrain
         poses = problem.path_poses(path_keys)
@@ -118,4 +127,12 @@ class LocalPlanner:
                                        strict=True))) for p in poses[1:]]
         return LocalPlan(True, "", steps, goal, reached_goal=path_keys[-1] == GOAL,
                          expansions=search.expansions, time=time.perf_counter() - started)
+
+    def _goal_free(self, goal: Pose) -> bool:
+        """Whether both goal soles of the feet-centre pose ``goal`` can be put down (False
+        also without a map: the request's set-up then names the reason)."""
+        try:
+            return self.planner.goal_stance_free(goal)
+        except RequestError:
+            return False
 

@@ -405,6 +405,16 @@ class FootstepPlanner:
         return (self.params.search.compiled and settings["terrain"] == "2d"
                 and settings["heuristic"] in COMPILED_HEURISTICS and not request.record_expanded)
 
+    def goal_stance_free(self, goal: Pose, terrain: str = "") -> bool:
+        """Whether both soles of the goal stance of a feet-centre ``goal`` (map frame) can be
+        put down: :meth:`prepare`'s goal landing checks alone (raises RequestError without a
+        map)."""
+        kind = self.terrain_kind(terrain)
+        grid_goal = self.terrains[kind].to_grid(goal)
+        feet = goal_feet(grid_goal, self.params.foot.separation)
+        return all(self.checkers[kind].landing_pose(pose, side)[0] is not None
+                   for side, pose in enumerate(feet))
+
     def prepare(self, request: PlanRequest) -> tuple[FootstepProblem, dict]:
         """Check a request and build its search problem (raises RequestError)."""
         sp = self.params.search

@@ -32,9 +32,6 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 GOAL = -1
-TIME_CHECK_EVERY = 16  # expansions between two clock reads
-
-
 class SearchProblem(Protocol):
     def expand(self, key: int) -> Iterable[tuple[int, float, float]]: ...
 
@@ -73,7 +70,7 @@ def anytime_search(problem: SearchProblem, starts: Iterable[int], initial_epsilo
                    final_epsilon: float = 1.0, epsilon_decrement: float = 0.5,
                    time_limit: float = math.inf, max_expansions: int = 10**9,
                    keep_best: bool = False, record_expanded: bool = False,
-                   epsilon_factor: float = 1.0) -> SearchResult:
+                   epsilon_factor: float = 1.0, min_expansions: int = 0) -> SearchResult:
     """ARA* from every key in ``starts`` (g = 0) to ``GOAL``; see the module docstring.
 
     ``initial_epsilon == final_epsilon`` gives a single weighted-A* (or A*) pass. The search
@@ -82,7 +79,8 @@ def anytime_search(problem: SearchProblem, starts: Iterable[int], initial_epsilo
     ``max(final_epsilon, min(ε - epsilon_decrement, 1 + epsilon_factor (ε - 1)))``: with the
     default factor 1 the classic linear schedule, with a factor below 1 a geometric one that
     spends fewer passes at large ε. ``keep_best`` tracks the expanded state of smallest h for
-    aborting A*.
+    aborting A*; the time limit applies only after ``min_expansions`` expansions (so that
+    aborting A* returns its first steps even when the set-up used up the budget).
 
     Python's cyclic garbage collector is paused meanwhile: the search allocates hundreds of
     thousands of containers without reference cycles, and the collector's repeated passes
@@ -91,7 +89,7 @@ def anytime_search(problem: SearchProblem, starts: Iterable[int], initial_epsilo
     with gc_paused():
         return _anytime_search(problem, starts, initial_epsilon, final_epsilon,
                                epsilon_decrement, epsilon_factor, time_limit, max_expansions,
-                               keep_best, record_expanded)
+                               keep_best, record_expanded, min_expansions)
 
 
 @contextmanager
@@ -176,13 +174,13 @@ def anytime_passes(core: PassCore, epsilon: float, final_epsilon: float,
 def _anytime_search(problem: SearchProblem, starts: Iterable[int], initial_epsilon: float,
                     final_epsilon: float, epsilon_decrement: float, epsilon_factor: float,
                     time_limit: float,
-                    max_expansions: int, keep_best: bool, record_expanded: bool
-                    ) -> SearchResult:
+                    max_expansions: int, keep_best: bool, record_expanded: bool,
+                    min_expansions: int = 0) -> SearchResult:
     started = time.perf_counter()
     eps = max(1.0, initial_epsilon)
     final_epsilon = max(1.0, min(final_epsilon, eps))
     core = _DictCore(problem, starts, eps, started + time_limit, max_expansions, keep_best,
-                     record_expanded)
+                     record_expanded, min_expansions)
     result = anytime_passes(core, eps, final_epsilon, epsilon_decrement, epsilon_factor,
                             started + time_limit, started)
     result.expanded = core.expanded
@@ -196,9 +194,10 @@ class _DictCore:
 
     def __init__(self, problem: SearchProblem, starts: Iterable[int], epsilon: float,
                  deadline: float, max_expansions: int, keep_best: bool,
-                 record_expanded: bool) -> None:
+                 record_expanded: bool, min_expansions: int = 0) -> None:
         self.expand, self.heuristic = problem.expand, problem.heuristic
         self.deadline, self.max_expansions, self.keep_best = deadline, max_expansions, keep_best
+        self.min_expansions = min_expansions
         self.g: dict[int, float] = {}
         self.parent: dict[int, int] = {}
         self.h_cache: dict[int, float] = {}
@@ -226,7 +225,7 @@ class _DictCore:
             self.heap
         closed, incons, expand, eps, g_get = self.closed, self.incons, self.expand, self.eps, \
             self.g.get
-        expanded_log, inf = self.expanded, math.inf
+        expanded_log, inf, clock = self.expanded, math.inf, time.perf_counter
         while heap:
             f, hv, s = heap[0]
             if open_f.get(s) != f:
@@ -242,7 +241,8 @@ class _DictCore:
                 expanded_log.append(s)
             if self.keep_best and hv < self.best_h:
                 self.best_key, self.best_h = s, hv
-            if self.expansions % TIME_CHECK_EVERY == 0 and time.perf_counter() > self.deadline:
+            # the clock at every expansion (0.1 µs of its 25-100 µs)
+            if clock() > self.deadline and self.expansions > self.min_expansions:
                 return "time_limit"
             if self.expansions >= self.max_expansions:
                 return "expansion_limit"

@@ -136,6 +136,49 @@ def test_cells_free_equals_the_cell_by_cell_test(lattice, probe):
     assert outcomes == {True, False}
 
 
+def blocked_near(terrain, ix: int, iy: int, polygon: np.ndarray) -> bool:
+    """Whether a blocked cell's centre lies within half a cell diagonal of ``polygon`` (m,
+    relative to the centre of cell (ix, iy)), cell by cell."""
+    ii, jj = np.meshgrid(np.arange(-40, 41), np.arange(-40, 41))
+    centres = np.column_stack([ii.ravel(), jj.ravel()]) * CELL
+    near = convex_signed_distances(polygon, centres) >= -CELL * math.sqrt(0.5) - 1e-12
+    return bool(terrain.blocked[iy + jj.ravel()[near], ix + ii.ravel()[near]].any())
+
+
+def test_continuous_pose_checks_equal_the_cell_by_cell_test(lattice):
+    """The start and goal checks (continuous poses) answer from the distance map where it
+    shows the sole or the sweep clear, and scan their cells otherwise: both ways give the
+    cell-by-cell answer."""
+    rng = np.random.default_rng(11)
+    grid = (rng.random((200, 200)) < 0.0008).astype(np.int8) * 100
+    terrain = Terrain2D(MapSource(grid, CELL), CELL)
+    checker = FootstepChecker(terrain, lattice, lattice.params)
+    quick, outcomes = 0, set()
+    for _ in range(300):
+        x, y = rng.uniform(0.3, 1.7, size=2)
+        theta = rng.uniform(-math.pi, math.pi)
+        side = int(rng.integers(2))
+        ix, iy = terrain.index(x, y)
+        cx, cy = terrain.centre(ix, iy)
+        local = (x - cx, y - cy, theta)
+        sole = checker.grown.corners(local, side)
+        quick += checker._clear(ix, iy, sole)
+        expected = not blocked_near(terrain, ix, iy, sole)
+        assert (checker.landing_pose((x, y, theta), side)[0] is not None) == expected
+        outcomes.add(expected)
+        # a sweep to a landing beside the stance sole, turned a little
+        c, s = math.cos(theta), math.sin(theta)
+        dx, dy = rng.uniform(-0.04, 0.08), (1 if side == 0 else -1) * rng.uniform(0.1, 0.15)
+        landing = (x + c * dx - s * dy, y + s * dx + c * dy, theta + rng.uniform(-0.15, 0.15))
+        hull = convex_hull(np.vstack([sole, checker.grown.corners(
+            (landing[0] - cx, landing[1] - cy, landing[2]), 1 - side)]))
+        free = not blocked_near(terrain, ix, iy, hull)
+        assert checker.transition_poses((x, y, theta), side, 0.0, landing) == free
+        outcomes.add(("sweep", free))
+    assert outcomes == {True, False, ("sweep", True), ("sweep", False)}
+    assert 30 < quick < 270  # both ways were taken
+
+
 def test_batched_sweeps_equal_the_geometry_of_single_steps(lattice, probe):
     """Sweeps (height maps) computed for a whole table at once: the hull cells without the
     cells under the exact soles, with the IHM clearance, as the definition says."""

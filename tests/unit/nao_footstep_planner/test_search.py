@@ -13,7 +13,7 @@ import pytest
 from nao_footstep_planner.local_planner import LocalPlanner, intermediate_goal
 from nao_footstep_planner.params import CollisionParams, LatticeParams, PlannerParams
 from nao_footstep_planner.planner import START_KEYS, FootstepPlanner, PlanRequest
-from nao_footstep_planner.search import GOAL
+from nao_footstep_planner.search import GOAL, anytime_search
 from nao_footstep_planner.terrain import MapSource
 
 REQUEST = PlanRequest((0.15, 0.45, 0.0), (0.15, 0.35, 0.0), (0.68, 0.45, 0.3),
@@ -162,6 +162,33 @@ def test_aborting_local_planner_returns_steps_within_its_budget(plan_checker):
     plan_checker(_as_result(roomy, feet), planner.params, grid, 0.01, (0.0, 0.0))
     goal = intermediate_goal(path, (0.3, 1.0), planner.params.local.lookahead)
     assert goal == pytest.approx((0.3 + planner.params.local.lookahead, 1.0, 0.0))
+
+
+def test_local_goal_moves_back_while_its_feet_would_collide(plan_checker):
+    planner = FootstepPlanner()
+    grid = np.zeros((200, 300), np.int8)
+    grid[90:110, 105:120] = 100  # a block on the path, 0.75-0.9 m ahead of the feet
+    planner.set_occupancy_grid(MapSource(grid, 0.01))
+    path = np.array([[0.3, 1.0], [3.0, 1.0]])
+    feet = ((0.3, 1.05, 0.0), (0.3, 0.95, 0.0))
+    assert not planner.goal_stance_free(intermediate_goal(path, (0.3, 1.0), 0.8))
+    result = LocalPlanner(planner).plan(*feet, path, budget=1.0)
+    assert result.success and result.reached_goal, result.message
+    assert 0.3 < result.goal[0] < 0.3 + 0.8 - 0.05 and result.goal[1] == pytest.approx(1.0)
+    assert planner.goal_stance_free(result.goal)
+    plan_checker(_as_result(result, feet), planner.params, grid, 0.01, (0.0, 0.0))
+
+
+def test_time_limit_stops_after_the_minimum_expansions(small_world):
+    """The Python core reads the clock at every expansion; ``min_expansions`` holds the
+    limit off (aborting A* after a set-up that used up the budget)."""
+    planner, _, _ = small_world
+    problem, _ = planner.prepare(REQUEST)
+    starts = list(START_KEYS.values())
+    assert anytime_search(problem, starts, time_limit=0.0).expansions == 1
+    aborted = anytime_search(problem, starts, time_limit=0.0, keep_best=True, min_expansions=12)
+    assert aborted.expansions == 13 and aborted.stop_reason == "time_limit"
+    assert len(aborted.best_path) >= 2  # the path to a state beyond the start stance
 
 
 def _as_result(local_plan, feet):
