@@ -4,6 +4,7 @@ that knows message layouts; no rclpy here (messages import without it)."""
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 from builtin_interfaces.msg import Time
@@ -155,6 +156,19 @@ def camera_info_to_msg(width: int, height: int, fov_y_deg: float, stamp: Time,
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
     return msg
+
+
+def yaw_from_quaternion(w: float, x: float, y: float, z: float) -> float:
+    """Yaw [rad] of a unit quaternion, ``atan2(2 (w z + x y), 1 - 2 (y² + z²))``; raises
+    ValueError for a non-finite one or a norm off 1 by more than 1e-3 (the formula assumes a
+    unit quaternion: {w: 1, z: 1} would give 116.6° instead of 90°)."""
+    values = (w, x, y, z)
+    if not all(math.isfinite(v) for v in values):
+        raise ValueError("orientation has non-finite values")
+    norm = math.sqrt(sum(v * v for v in values))
+    if abs(norm - 1.0) > 1e-3:
+        raise ValueError(f"orientation is not a unit quaternion (norm {norm:.4f})")
+    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 
 
 def command_from_msg(msg: JointCommand) -> tuple[list[str], np.ndarray, np.ndarray]:

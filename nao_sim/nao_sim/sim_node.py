@@ -312,12 +312,13 @@ class SimNode(Node):
         pose = None
         if request.set_pose:
             p, q = request.pose.position, request.pose.orientation
-            values = (p.x, p.y, q.w, q.x, q.y, q.z)
-            if not all(math.isfinite(v) for v in values):
-                response.success, response.message = False, "pose has non-finite values"
+            try:
+                if not (math.isfinite(p.x) and math.isfinite(p.y)):
+                    raise ValueError("position has non-finite values")
+                pose = (p.x, p.y, conv.yaw_from_quaternion(q.w, q.x, q.y, q.z))
+            except ValueError as error:
+                response.success, response.message = False, f"pose: {error}"
                 return response
-            yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
-            pose = (p.x, p.y, yaw)
         try:
             self.sim.reset(world=request.world or None, keyframe=request.keyframe or None,
                            base_pose=pose, seed=request.seed or None,

@@ -210,9 +210,10 @@ class WalkingNode(Node):
         reason = ""
         steps = []
         try:
-            steps = [conv.footstep_from_msg(s) for s in plan.steps]
+            for s in plan.steps:
+                steps.append(conv.footstep_from_msg(s))
         except conv.ConversionError as error:
-            reason = f"step {len(steps)}: {error}"
+            reason = f"step {len(steps)}: {error}"  # the index of the step that failed
         if not reason:
             steps, reason = self._plan_in_odom(plan.header.frame_id, steps)
         if not reason and not self.controller.started:

@@ -110,6 +110,10 @@ def test_reset_switches_world_and_pose(ros_node, tmp_path):
         pose = ResetSimulation.Request().pose
         pose.position.x, pose.position.y = 0.2, 0.2
         pose.orientation.w, pose.orientation.z = math.cos(0.15), math.sin(0.15)
+        unnormalized = ResetSimulation.Request().pose
+        unnormalized.orientation.w, unnormalized.orientation.z = 1.0, 1.0
+        bad = call(world="clutter", set_pose=True, pose=unnormalized)
+        assert not bad.success and "not a unit quaternion" in bad.message, bad.message
         response = call(world="clutter", set_pose=True, pose=pose, seed=3)
         assert response.success, response.message
         tick_after_reset = None

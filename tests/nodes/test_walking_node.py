@@ -102,11 +102,11 @@ def test_walk_one_metre_through_the_action(ros_node, tmp_path):
         crossing = [Footstep("l", FootPose(0.0, -0.2, 0.0))]
         crossed = send(client, plan_message(crossing), feedback, 20.0)
         assert not crossed.success and "crossed" in crossed.message
-        tilted = plan_message(steps[:1])
-        tilted.steps[0].pose.orientation.x = math.sin(0.3)
-        tilted.steps[0].pose.orientation.w = math.cos(0.3)
+        tilted = plan_message(steps[:3])
+        tilted.steps[2].pose.orientation.x = math.sin(0.3)
+        tilted.steps[2].pose.orientation.w = math.cos(0.3)
         bad = send(client, tilted, feedback, 20.0)
-        assert not bad.success and "tilted" in bad.message
+        assert not bad.success and "step 2: sole tilted" in bad.message, bad.message
 
         result = send(client, plan_message(steps), feedback, 240.0)
         assert result.success, result.message
