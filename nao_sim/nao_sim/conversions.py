@@ -147,12 +147,17 @@ def image_to_msg(rgb: np.ndarray, stamp: Time, frame_id: str) -> Image:
 def camera_info_to_msg(width: int, height: int, fov_y_deg: float, stamp: Time,
                        frame_id: str) -> CameraInfo:
     """Pinhole intrinsics of a MuJoCo camera: square pixels, f = (height / 2) / tan(fovy / 2),
-    principal point at the image centre, no distortion."""
+    no distortion, and the principal point at the image centre in ROS pixel coordinates, whose
+    integers are pixel centres (sensor_msgs/CameraInfo, OpenCV): ((width - 1) / 2,
+    (height - 1) / 2). MuJoCo's optical axis passes through the middle of the image, which for
+    an even width lies between two pixels (measured: a sphere on the axis renders centred at
+    column 79.5 of 160)."""
     f = (height / 2) / np.tan(np.radians(fov_y_deg) / 2)
+    cx, cy = (width - 1) / 2, (height - 1) / 2
     msg = CameraInfo(width=width, height=height, distortion_model="plumb_bob",
-                     d=[0.0] * 5, k=[f, 0.0, width / 2, 0.0, f, height / 2, 0.0, 0.0, 1.0],
+                     d=[0.0] * 5, k=[f, 0.0, cx, 0.0, f, cy, 0.0, 0.0, 1.0],
                      r=[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
-                     p=[f, 0.0, width / 2, 0.0, 0.0, f, height / 2, 0.0, 0.0, 0.0, 1.0, 0.0])
+                     p=[f, 0.0, cx, 0.0, 0.0, f, cy, 0.0, 0.0, 0.0, 1.0, 0.0])
     msg.header.stamp = stamp
     msg.header.frame_id = frame_id
     return msg

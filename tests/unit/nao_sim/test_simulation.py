@@ -261,7 +261,8 @@ def test_camera_image_matches_its_camera_info():
     fov_y = float(sim.model.cam_fovy[sim.model.camera("CameraTop").id])
     info = camera_info_to_msg(320, 240, fov_y, stamp_from_ns(0), "CameraTop_optical_frame")
     f, cx, cy = info.k[0], info.k[2], info.k[5]
-    assert (cx, cy) == (160, 120) and f == pytest.approx(120 / math.tan(math.radians(fov_y) / 2))
+    assert (cx, cy) == (159.5, 119.5)  # pixel centres are integers
+    assert f == pytest.approx(120 / math.tan(math.radians(fov_y) / 2))
     # project the floor point 1 m ahead of the camera and check it lies below the centre row
     site = sim.model.site("CameraTop_optical_frame").id
     point = sim.data.site_xpos[site] + np.array([1.0, 0.0, -sim.data.site_xpos[site][2]])
