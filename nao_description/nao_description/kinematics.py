@@ -78,6 +78,8 @@ class NaoKinematics:
         """Index in ``q`` of each joint, in NAOqi order (``q[q_index] = angles``)."""
         self.v_index = np.array([self.model.joints[i].idx_v for i in self._joint_ids.values()])
         """Index in ``v`` (and Jacobian column) of each joint, in NAOqi order."""
+        # name -> index in q (reading model.joints[i] builds a Python object: 2 µs a joint)
+        self._q_of = dict(zip(JOINT_NAMES, self.q_index.tolist(), strict=True))
         self._frame_ids = {name: self.model.getFrameId(name, pin.BODY) for name in ALL_FRAMES}
         # Pinocchio's CoM functions skip the inertia attached to the universe, which in the
         # fixed-base model is base_link itself; com() and com_jacobian() add it back.
@@ -116,14 +118,14 @@ class NaoKinematics:
         """
         q = pin.neutral(self.model)
         if isinstance(joints, Mapping):
-            unknown = set(joints) - set(JOINT_NAMES)
+            q_of = self._q_of
+            unknown = joints.keys() - q_of.keys()
             if unknown:
                 raise KeyError(f"unknown NAO joints: {sorted(unknown)}")
-            values = dict(joints)
-            if "RHipYawPitch" not in values and "LHipYawPitch" in values:
-                values["RHipYawPitch"] = values["LHipYawPitch"]
-            for name, value in values.items():
-                q[self.model.joints[self._joint_ids[name]].idx_q] = value
+            for name, value in joints.items():
+                q[q_of[name]] = value
+            if "RHipYawPitch" not in joints and "LHipYawPitch" in joints:
+                q[q_of["RHipYawPitch"]] = joints["LHipYawPitch"]
         else:
             angles = np.asarray(joints, dtype=float)
             if angles.shape != (len(JOINT_NAMES),):

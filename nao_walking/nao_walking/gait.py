@@ -257,14 +257,21 @@ class GaitSchedule:
         """(len(times), 2) reference ZMP [m] at ``times`` [s] (vectorised)."""
         times = np.asarray(times, dtype=float)
         out = np.empty((len(times), 2))
-        before = times < self.start_time
-        out[before] = self.center(self.left, self.right)
-        for ph in self._phases_between(float(times.min()), float(times.max())):
-            mask = (times >= ph.start) & (times < ph.end)
-            if not mask.any():
+        first, last = float(times.min()), float(times.max())
+        if first < self.start_time:
+            out[times < self.start_time] = self.center(self.left, self.right)
+        ascending = len(times) < 2 or bool(np.all(times[1:] >= times[:-1]))
+        for ph in self._phases_between(first, last):
+            if ascending:  # the phase's times are one slice (the controller's windows)
+                at = slice(int(np.searchsorted(times, ph.start, side="left")),
+                           int(np.searchsorted(times, ph.end, side="left")))
+            else:
+                at = (times >= ph.start) & (times < ph.end)
+            selected = times[at]
+            if not len(selected):
                 continue
-            s = ((times[mask] - ph.start) / ph.duration)[:, None]
-            out[mask] = ph.zmp_from + s * (ph.zmp_to - ph.zmp_from)
+            s = ((selected - ph.start) / ph.duration)[:, None]
+            out[at] = ph.zmp_from + s * (ph.zmp_to - ph.zmp_from)
         after = times >= self._time_end
         if after.any():
             final = self.center(*self.end_feet)

@@ -60,6 +60,20 @@ def test_zmp_reference_moves_between_the_stance_points():
     assert np.abs(np.diff(zmp, axis=0)).max() < 0.01  # continuous (linear ramps)
 
 
+def test_zmp_reference_of_any_time_order_equals_the_pointwise_values():
+    """Ascending windows (sliced per phase), shuffled times (masked) and single times give
+    the same values, phase boundaries included."""
+    s = schedule()
+    times = np.concatenate([np.linspace(0.5, s.end_time + 0.3, 301),
+                            [ph.start for ph in s.phases], [s.end_time]])
+    times.sort()
+    window = s.zmp_reference(times)
+    pointwise = np.array([s.zmp_reference(np.array([t]))[0] for t in times])
+    assert np.array_equal(window, pointwise)
+    order = np.random.default_rng(4).permutation(len(times))
+    assert np.array_equal(s.zmp_reference(times[order]), window[order])
+
+
 def test_feet_follow_the_swing_and_land_on_target():
     s = schedule()
     first_swing = s.phases[1]
