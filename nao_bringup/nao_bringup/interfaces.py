@@ -11,6 +11,7 @@ import importlib
 from typing import Any
 
 KINDS = ("msg", "srv", "action")
+ARTICLED = {"msg": "a message", "srv": "a service", "action": "an action"}
 
 
 class InterfaceError(LookupError):
@@ -37,9 +38,13 @@ def get_interface(type_name: str, kind: str = "msg") -> Any:
     """Import and return the generated class of ``type_name``.
 
     Raises:
-        InterfaceError: the name is malformed, or the package or the type is not installed.
+        InterfaceError: the name is malformed or names another kind (``pkg/msg/T`` asked for
+            as a service), or the package or the type is not installed.
     """
-    package, kind, name = split_type_name(type_name, kind)
+    package, named, name = split_type_name(type_name, kind)
+    if named != kind:
+        raise InterfaceError(f"'{type_name}' is {ARTICLED[named]} type, not {ARTICLED[kind]} "
+                             f"type")
     try:
         module = importlib.import_module(f"{package}.{kind}")
     except ImportError:

@@ -458,7 +458,7 @@ def set_message_fields(msg: Any, values: Mapping[str, Any], *, now_ns: NowNs | N
 
 def message_from_dict(cls: type, values: Mapping[str, Any] | None, **kwargs: Any) -> Any:
     """A new ``cls`` message filled from plain data (None -> all defaults)."""
-    return set_message_fields(cls(), values or {}, **kwargs)
+    return set_message_fields(cls(), {} if values is None else values, **kwargs)  # 0, []: errors
 
 
 def parse_yaml(text: str | None, what: str = "values") -> Any:

@@ -309,6 +309,30 @@ def test_missing_or_corrupt_bag_fails_with_one_line(tmp_path, verb):
         assert len(lines) == 1 and lines[0].startswith("nao bag: error: "), result.stderr
 
 
+def test_play_skips_a_topic_whose_type_is_not_installed(tmp_path):
+    """rosbag2 ignores such a topic and plays the rest; asked for by name, it is an error."""
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    with Writer(tmp_path / "mixed", version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        known = writer.add_connection("/known", "std_msgs/msg/String", typestore=store)
+        alien = writer.add_connection("/alien", "no_such_pkg/msg/Nope", msgdef="string data",
+                                      rihs01="RIHS01_" + "0" * 64)
+        for i in range(3):
+            raw = store.serialize_cdr(store.types["std_msgs/msg/String"](data=f"m{i}"),
+                                      "std_msgs/msg/String")
+            writer.write(known, 1_000_000_000 + i * 10_000_000, raw)
+            writer.write(alien, 1_000_000_001 + i * 10_000_000, raw)
+    played = nao("bag", "play", "mixed", cwd=tmp_path)
+    assert played.returncode == 0, played.stderr
+    assert "ignoring topic '/alien'" in played.stderr and "Traceback" not in played.stderr
+    assert "Publishing '/known'" in played.stderr + played.stdout
+    named = nao("bag", "play", "mixed", "--topics", "/alien", cwd=tmp_path)
+    assert named.returncode != 0 and "no_such_pkg/msg/Nope" in named.stderr
+    assert len(named.stderr.strip().splitlines()) == 1, named.stderr
+
+
 def test_sim_time_stamps_stay_with_the_clock_when_the_recorder_is_starved(tmp_path):
     """With --use-sim-time every message is stamped with the /clock of its own tick, also
     after the recorder was stopped (SIGSTOP) for 0.4 s while ticks went on: rclpy's time

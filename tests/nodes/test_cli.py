@@ -415,6 +415,17 @@ def test_ctrl_c_during_send_goal_cancels_the_goal(action_server):
     assert action_server.wait_for_line("canceled", 10.0)
 
 
+def test_ctrl_c_while_send_goal_waits_for_its_server_exits_130():
+    waiting = subprocess.Popen([NAO, "action", "send_goal", "/cli_nobody_serves",
+                                "test_msgs/action/Fibonacci", "{order: 3}", "--timeout", "60"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)  # waiting for the action server
+    waiting.send_signal(signal.SIGINT)
+    _, err = waiting.communicate(timeout=30)
+    assert waiting.returncode == 130, err  # interrupted, not a success (it was 0)
+    assert "Traceback" not in err, err
+
+
 def test_ctrl_c_while_a_service_call_waits_exits_130():
     call = subprocess.Popen([NAO, "service", "call", "/cli_nobody_serves", "std_srvs/srv/Trigger",
                              "--timeout", "60"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -449,6 +460,13 @@ def test_ctrl_c_while_a_service_call_waits_exits_130():
      "malformed YAML"),
     (["action", "send_goal", "/x", "test_msgs/action/NoSuch"], "unknown"),
     (["action", "type", "/no_such_action", "--timeout", "1"], "unknown action"),
+    # a type of the wrong kind, values that are not a mapping (these raised tracebacks)
+    (["service", "call", "/x", "std_msgs/msg/String"], "is a message type, not a service"),
+    (["action", "send_goal", "/x", "std_msgs/msg/String"], "is a message type, not an action"),
+    (["topic", "pub", "/x", "std_srvs/srv/SetBool"], "is a service type, not a message"),
+    (["topic", "pub", "/x", "geometry_msgs/msg/Twist", "0"], "expected a mapping"),
+    (["topic", "pub", "/x", "geometry_msgs/msg/Twist", "[]"], "expected a mapping"),
+    (["param", "set", "/no_such_node", "rate", "99999999999999999999"], "64-bit range"),
 ])
 def test_user_errors_give_one_line_and_nonzero_exit(args, message):
     result = nao(*args)

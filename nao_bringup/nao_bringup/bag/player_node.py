@@ -31,7 +31,7 @@ from nao_bringup.bag.playback import ClockTicker, PlaybackTimeline, start_time_n
 from nao_bringup.bag.qos import describe_qos, playback_qos
 from nao_bringup.bag.reader import iter_messages, open_bag
 from nao_bringup.bag.recorder_node import to_rclpy_qos
-from nao_bringup.interfaces import get_message_class
+from nao_bringup.interfaces import InterfaceError, get_message_class
 from nao_common.lean_spin_node import until_shutdown
 
 CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
@@ -144,7 +144,8 @@ def run_player(options: PlayOptions) -> int:
     """Play the bag (see module docstring); returns the exit code (0, also on SIGINT).
 
     Raises:
-        BagError: unreadable bag. InterfaceError: a type is not installed.
+        BagError: unreadable bag. InterfaceError: the type of a topic asked for with
+            ``topics`` is not installed (other such topics are skipped with a warning).
         ValueError: a requested topic is not in the bag.
     """
     with open_bag(options.bag) as reader:
@@ -152,7 +153,19 @@ def run_player(options: PlayOptions) -> int:
                        if not options.topics or c.topic in options.topics]
         if missing := sorted(set(options.topics) - {c.topic for c in reader.connections}):
             raise ValueError(f"topics not in the bag: {', '.join(missing)}")
-        classes = {c.topic: get_message_class(c.msgtype) for c in connections}
+        classes, playable = {}, []
+        for c in connections:
+            try:
+                classes[c.topic] = get_message_class(c.msgtype)
+            except InterfaceError as error:
+                if options.topics:  # asked for by name: an error
+                    raise
+                # rosbag2 plays the rest too ("Ignoring a topic ..., reason: ...")
+                print(f"[nao bag play] ignoring topic '{c.topic}': {error}", file=sys.stderr,
+                      flush=True)
+                continue
+            playable.append(c)
+        connections = playable
         rclpy.init(args=[sys.argv[0] if sys.argv else "nao"])
         node = None
         try:

@@ -219,7 +219,7 @@ class CliSession:
 
 def add_spin_time(parser: argparse.ArgumentParser) -> None:
     """The listings' ``--spin-time`` option (minimum discovery wait, :data:`DISCOVERY_TIME`)."""
-    parser.add_argument("--spin-time", type=float, default=DISCOVERY_TIME,
+    parser.add_argument("--spin-time", type=non_negative_number, default=DISCOVERY_TIME,
                         help=f"minimum time to wait for discovery [s] (default {DISCOVERY_TIME:g})")
 
 
@@ -266,6 +266,14 @@ def positive_number(text: str) -> float:
     value = float(text)
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer > 0."""
+    value = int(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be an integer > 0, got {text}")
     return value
 
 

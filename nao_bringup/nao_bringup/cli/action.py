@@ -39,7 +39,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     p = verbs.add_parser("type", help="type of an action")
     p.add_argument("action_name")
-    p.add_argument("--timeout", type=float, default=_graph.DEFAULT_TIMEOUT,
+    p.add_argument("--timeout", type=_graph.non_negative_number,
+                   default=_graph.DEFAULT_TIMEOUT,
                    help=f"seconds to wait for the action (default {_graph.DEFAULT_TIMEOUT:g})")
     p.set_defaults(func=_type)
 
@@ -56,7 +57,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("goal", nargs="?", default="{}",
                    help="goal fields in YAML, e.g. \"{order: 5}\" (default: all defaults)")
     p.add_argument("-f", "--feedback", action="store_true", help="print the feedback")
-    p.add_argument("--timeout", type=float, default=_graph.DEFAULT_TIMEOUT,
+    p.add_argument("--timeout", type=_graph.non_negative_number,
+                   default=_graph.DEFAULT_TIMEOUT,
                    help="seconds to wait for the action server and for the goal's acceptance "
                         f"(default {_graph.DEFAULT_TIMEOUT:g}); the result is awaited without "
                         "limit (Ctrl-C stops waiting)")
@@ -143,14 +145,25 @@ def _send_goal(args: argparse.Namespace) -> int:
         client = ActionClient(session.node, action_type, name)
         try:
             print("Waiting for an action server to become available...", flush=True)
-            if not session.spin_until(client.server_is_ready, args.timeout):
+            try:
+                ready = session.spin_until(client.server_is_ready, args.timeout)
+            except KeyboardInterrupt:  # Ctrl-C before any goal was sent: interrupted
+                return 130
+            if not ready:
                 raise cli_error(f"action server '{name}' is not available "
                                 f"(waited {args.timeout:g} s)")
             print("Sending goal:")
             print(_indented(message_to_yaml(goal)), flush=True)
             feedback = _print_feedback if args.feedback else None
             sent = client.send_goal_async(goal, feedback_callback=feedback)
-            if not session.spin_until(sent.done, args.timeout):
+            try:
+                answered = session.spin_until(sent.done, args.timeout)
+            except KeyboardInterrupt:  # the server may still accept it: then cancel it
+                if session.spin_until(sent.done, CANCEL_TIMEOUT) and sent.result().accepted:
+                    handle = sent.result()
+                    return _cancel(session, handle, handle.get_result_async())
+                return 130
+            if not answered:
                 raise cli_error(f"action server '{name}' did not answer the goal within "
                                 f"{args.timeout:g} s")
             handle = sent.result()

@@ -13,6 +13,8 @@ import argparse
 import dataclasses
 import sys
 
+from nao_bringup.cli import _graph
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("mission", help="run a scripted mission",
@@ -20,7 +22,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("mission", nargs="?", default="default",
                         help="mission file or shipped mission name (default: default)")
     parser.add_argument("--world", help="override the mission's world")
-    parser.add_argument("--duration", type=float,
+    parser.add_argument("--duration", type=_graph.positive_number,
                         help="override the duration [s of sim time] of a mission without steps")
     parser.add_argument("-o", "--output", default="runs",
                         help="folder for the run folders (default: runs)")
@@ -38,8 +40,6 @@ def run(args: argparse.Namespace) -> int:
         if args.world:
             mission = dataclasses.replace(mission, world=args.world)
         if args.duration is not None:
-            if not args.duration > 0:
-                raise CliError("--duration must be positive")
             if mission.steps:
                 raise CliError(f"--duration applies to missions without steps; mission "
                                f"'{mission.name}' has {len(mission.steps)} (edit its steps)")

@@ -77,7 +77,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _add_timeout(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--timeout", type=float, default=_graph.DEFAULT_TIMEOUT,
+    parser.add_argument("--timeout", type=_graph.non_negative_number,
+                   default=_graph.DEFAULT_TIMEOUT,
                         help="seconds to wait for the node's parameter services "
                              f"(default {_graph.DEFAULT_TIMEOUT:g})")
 
@@ -98,6 +99,9 @@ def value_to_python(value: Any) -> Any:
     return raw
 
 
+INT64 = (-2 ** 63, 2 ** 63 - 1)  # a ParameterValue's integer_value
+
+
 def python_to_value(value: Any, text: str | None = None) -> Any:
     """``ParameterValue`` of a Python value (YAML-parsed), as ``ros2 param set`` types it.
 
@@ -106,6 +110,10 @@ def python_to_value(value: Any, text: str | None = None) -> Any:
     """
     from rcl_interfaces.msg import ParameterValue
 
+    integers = [value] if isinstance(value, int) else value if isinstance(value, list) else []
+    for v in integers:
+        if isinstance(v, int) and not isinstance(v, bool) and not INT64[0] <= v <= INT64[1]:
+            raise cli_error(f"integer {v} is outside a parameter's 64-bit range")
     result = ParameterValue()
     if isinstance(value, bool):
         result.type, result.bool_value = 1, value

@@ -71,7 +71,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="type (e.g. std_msgs/msg/String); default: read from the graph")
     p.add_argument("--once", action="store_true", help="print the first message and exit")
     p.add_argument("--field", default=None, help="print only this (dotted) field, e.g. pose.x")
-    p.add_argument("--timeout", type=float, default=None,
+    p.add_argument("--timeout", type=_graph.non_negative_number, default=None,
                    help="seconds to wait for the topic (default 5) and, if given, for the "
                         "first message; error when none arrives")
     p.add_argument("-l", "--truncate-length", type=_non_negative_int,
@@ -101,10 +101,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("-w", "--wait-matching-subscriptions", type=int, default=None, metavar="N",
                    help="wait for N matching subscriptions before publishing "
                         "(default 1 with --once/--times, else 0)")
-    p.add_argument("--max-wait-time-secs", type=float, default=PUB_WAIT_FOR_SUBSCRIBER,
+    p.add_argument("--max-wait-time-secs", type=_graph.non_negative_number,
+                   default=PUB_WAIT_FOR_SUBSCRIBER,
                    help="give up waiting for subscriptions after this long and publish "
                         f"anyway (default {PUB_WAIT_FOR_SUBSCRIBER:g})")
-    p.add_argument("--keep-alive", type=float, default=0.1,
+    p.add_argument("--keep-alive", type=_graph.non_negative_number, default=0.1,
                    help="keep the publisher alive this long after the last message [s]")
     _graph.add_qos_arguments(p, "publish", "system_default")
     p.set_defaults(func=_pub)
@@ -112,7 +113,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = verbs.add_parser("hz", help="print the publishing rate of a topic")
     p.add_argument("topic_name")
     p.add_argument("message_type", nargs="?", default=None)
-    p.add_argument("-w", "--window", type=int, default=10000,
+    p.add_argument("-w", "--window", type=_graph.positive_int, default=10000,
                    help="number of latest messages the statistics use")
     _add_bounds(p)
     p.set_defaults(func=_hz)
@@ -120,25 +121,27 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = verbs.add_parser("bw", help="print the bandwidth used by a topic")
     p.add_argument("topic_name")
     p.add_argument("message_type", nargs="?", default=None)
-    p.add_argument("-w", "--window", type=int, default=100,
+    p.add_argument("-w", "--window", type=_graph.positive_int, default=100,
                    help="number of latest messages the statistics use")
     _add_bounds(p)
     p.set_defaults(func=_bw)
 
 
 def _add_timeout(parser: argparse.ArgumentParser, what: str) -> None:
-    parser.add_argument("--timeout", type=float, default=_graph.DEFAULT_TIMEOUT,
+    parser.add_argument("--timeout", type=_graph.non_negative_number,
+                   default=_graph.DEFAULT_TIMEOUT,
                         help=f"seconds to wait {what} (default {_graph.DEFAULT_TIMEOUT:g})")
 
 
 def _add_bounds(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--timeout", type=float, default=_graph.DEFAULT_TIMEOUT,
+    parser.add_argument("--timeout", type=_graph.non_negative_number,
+                   default=_graph.DEFAULT_TIMEOUT,
                         help="seconds to wait for the topic to appear, then for its first "
                              f"message (default {_graph.DEFAULT_TIMEOUT:g})")
     parser.add_argument("-n", "--count", type=int, default=None, metavar="N",
                         help="exit after N measurements (one report a second; the reports "
                              "without one, before the topic's second message, do not count)")
-    parser.add_argument("--duration", type=float, default=None,
+    parser.add_argument("--duration", type=_graph.positive_number, default=None,
                         help="exit after this many seconds of measuring")
 
 
@@ -417,8 +420,6 @@ def _measure(args: argparse.Namespace, on_message: Any, report: Any, name: str) 
         _graph.message_class(args.message_type)
     if args.count is not None and args.count <= 0:
         raise cli_error("--count must be > 0")
-    if args.window <= 0:
-        raise cli_error("--window must be > 0")
 
     def body(session: CliSession) -> int:
         from rclpy.qos import qos_profile_sensor_data

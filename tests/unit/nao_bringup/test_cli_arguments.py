@@ -14,6 +14,17 @@ from nao_bringup.cli.main import build_parser
     ["bag", "play", "b", "--start-offset", "-1"],
     ["bag", "play", "b", "--clock", "inf"],
     ["bag", "play", "b", "--clock", "0"],
+    # NaN waits never ended (a NaN deadline never passes)
+    ["topic", "echo", "/x", "--timeout", "nan"],
+    ["topic", "pub", "/x", "std_msgs/msg/String", "--once", "--keep-alive", "nan"],
+    ["topic", "pub", "/x", "std_msgs/msg/String", "--max-wait-time-secs=-1"],
+    ["topic", "hz", "/x", "--duration", "nan"],
+    ["service", "call", "/x", "std_srvs/srv/Trigger", "--timeout", "nan"],
+    ["action", "send_goal", "/x", "test_msgs/action/Fibonacci", "--timeout", "inf"],
+    ["node", "info", "/x", "--timeout", "-2"],
+    ["param", "get", "/x", "p", "--timeout", "nan"],
+    ["node", "list", "--spin-time", "nan"],
+    ["mission", "--duration", "inf"],
 ])
 def test_bad_numbers_are_usage_errors(argv, capsys):
     with pytest.raises(SystemExit) as exit_info:
@@ -32,3 +43,10 @@ def test_a_negative_truncate_length_is_a_usage_error(capsys):
     with pytest.raises(SystemExit) as exit_info:
         build_parser().parse_args(["topic", "echo", "/chatter", "-l", "-1"])
     assert exit_info.value.code == 2 and "must be an integer >= 0" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("verb", ["hz", "bw"])
+def test_a_window_below_one_is_a_usage_error(verb, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        build_parser().parse_args(["topic", verb, "/x", "-w", "-2"])
+    assert exit_info.value.code == 2 and "must be an integer > 0" in capsys.readouterr().err
