@@ -171,8 +171,8 @@ def flatten_params_file(text: str, node_name: str) -> dict[str, Any]:
     try:
         data = yaml.safe_load(text) or {}
     except yaml.YAMLError as error:
-        raise CourseError(f"walking parameters: invalid YAML: {str(error).splitlines()[0]}"
-                          ) from None
+        raise CourseError(f"parameters of {node_name}: invalid YAML: "
+                          f"{str(error).splitlines()[0]}") from None
     flat: dict[str, Any] = {}
     if not isinstance(data, Mapping):
         return flat

@@ -261,9 +261,11 @@ def resolve_mission_path(name: str) -> Path:
 def load_mission(name: str = "default") -> Mission:
     path = resolve_mission_path(name)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except OSError as error:
         raise MissionError(f"cannot read mission {path}: {error.strerror}") from None
+    except UnicodeDecodeError:
+        raise MissionError(f"cannot read mission {path}: not a UTF-8 text file") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as error:
@@ -384,6 +386,9 @@ def new_run_dir(root: str | Path = "runs") -> Path:
             return run
         except FileExistsError:
             continue
+        except OSError as error:  # a file in the way, no permission, ...
+            raise MissionError(f"cannot create the run folder {run}: {error.strerror}"
+                               ) from None
     raise MissionError(f"cannot create a run folder in {root}")
 
 

@@ -185,6 +185,9 @@ def load_system_file(path: str | os.PathLike[str]) -> SystemSpec:
         text = file.read_text(encoding="utf-8")
     except OSError as error:
         raise SystemFileError(f"cannot read system file '{file}': {error.strerror}") from None
+    except UnicodeDecodeError:
+        raise SystemFileError(f"cannot read system file '{file}': not a UTF-8 text file"
+                              ) from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as error:

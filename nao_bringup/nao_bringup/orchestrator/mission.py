@@ -157,14 +157,40 @@ class _Monitor:
 
 
 def node_parameters(node: NodeSpec) -> dict:
-    """The dotted parameters the system file gives ``node`` (params files, then inline)."""
+    """The dotted parameters the system file gives ``node`` (params files, then inline).
+
+    Raises:
+        CourseError: a params file that can not be read or is not YAML.
+    """
     flat: dict = {}
     for entry in node.parameters:
         if isinstance(entry, dict):
             flat.update(flatten_parameters(entry))
-        else:
-            flat.update(flatten_params_file(Path(entry).read_text(), node.name))
+            continue
+        try:
+            text = Path(entry).read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as error:
+            reason = getattr(error, "strerror", None) or "not a UTF-8 text file"
+            raise CourseError(f"parameters of {node.name}: cannot read {entry}: {reason}"
+                              ) from None
+        flat.update(flatten_params_file(text, node.name))
     return flat
+
+
+def recorder_wait(spec: SystemSpec) -> int:
+    """The simulator's ``wait_for_subscribers`` plus one (the mission's bag recorder).
+
+    Raises:
+        MissionError: unreadable simulator parameters, or a value that is not an integer.
+    """
+    try:
+        value = node_parameters(spec.node(SIM_NODE)).get("wait_for_subscribers", 1)
+    except CourseError as error:
+        raise MissionError(str(error)) from None
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise MissionError(f"parameters of {SIM_NODE}: wait_for_subscribers must be an "
+                           f"integer >= 0, got {value!r}")
+    return value + 1
 
 
 def mission_plans(mission: Mission, spec: SystemSpec) -> tuple[list[WalkPlan], str]:
@@ -219,8 +245,7 @@ def mission_system(mission: Mission, run_dir: Path, spec: SystemSpec | None = No
     sim = spec.node(SIM_NODE)
     overrides = {"world": mission.world}
     if mission.record:
-        overrides["wait_for_subscribers"] = int(
-            node_parameters(sim).get("wait_for_subscribers", 1)) + 1
+        overrides["wait_for_subscribers"] = recorder_wait(spec)
     nodes = [dataclasses.replace(n, parameters=(*n.parameters, overrides)) if n is sim else n
              for n in spec.nodes]
     if mission.record:
@@ -240,6 +265,8 @@ def run_mission(mission: Mission, runs_root: str | Path = "runs",
     """
     spec = load_system_file(mission.system)
     plans, frame = mission_plans(mission, spec)
+    if mission.record:
+        recorder_wait(spec)  # its errors before a run folder exists
     run_dir = new_run_dir(runs_root)
     summary = RunSummary(mission=mission, run_dir=run_dir)
     system = System(mission_system(mission, run_dir, spec), log_dir=run_dir / "logs",

@@ -166,5 +166,5 @@ def test_walking_parameters_come_from_the_params_file():
     assert other == {"gait.step_duration": 0.4}
     with pytest.raises(CourseError, match="walking parameters"):
         walk_params({"gait.step_duration": "slow"})
-    with pytest.raises(CourseError, match="invalid YAML"):
-        flatten_params_file("walking: [", "walking")
+    with pytest.raises(CourseError, match="parameters of sim: invalid YAML"):
+        flatten_params_file("walking: [", "sim")

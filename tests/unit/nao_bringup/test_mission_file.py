@@ -100,6 +100,20 @@ def test_run_dirs_are_fresh(tmp_path):
     assert first != second and first.is_dir() and second.is_dir()
 
 
+def test_a_run_folder_that_can_not_be_made_is_a_mission_error(tmp_path):
+    in_the_way = tmp_path / "README.md"
+    in_the_way.write_text("a file, not a folder")
+    with pytest.raises(MissionError, match="cannot create the run folder"):
+        new_run_dir(in_the_way)
+
+
+def test_a_binary_mission_file_is_a_mission_error(tmp_path):
+    path = tmp_path / "blob.yaml"
+    path.write_bytes(bytes(range(256)))
+    with pytest.raises(MissionError, match="not a UTF-8 text file"):
+        load_mission(str(path))
+
+
 def test_malformed_yaml_is_one_line(tmp_path):
     path = tmp_path / "bad.yaml"
     path.write_text("name: m\nsteps: [stand: 1\n")

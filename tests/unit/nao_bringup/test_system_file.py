@@ -199,6 +199,13 @@ def test_missing_file_is_reported(tmp_path):
         load_system_file(tmp_path / "nope.yaml")
 
 
+def test_binary_file_is_reported(tmp_path):
+    path = tmp_path / "blob.yaml"
+    path.write_bytes(bytes(range(256)))
+    with pytest.raises(SystemFileError, match="not a UTF-8 text file"):
+        load_system_file(path)
+
+
 def test_default_name_is_the_file_stem(tmp_path):
     path = tmp_path / "my_robot.yaml"
     path.write_text("nodes: [{name: a, cmd: [x]}]\n")
