@@ -19,6 +19,7 @@ import math
 import sys
 from pathlib import Path
 
+from nao_common.cli_args import non_negative_number, positive_number
 from nao_mapping.map_io import (
     GridInfo,
     HeightMapData,
@@ -68,13 +69,14 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="export_world_maps", description=__doc__.split("\n")[0])
     parser.add_argument("worlds", nargs="+", help="world names (nao_sim/worlds) or YAML paths")
     parser.add_argument("--out", default=".", help="output directory")
-    parser.add_argument("--resolution", type=float, default=DEFAULT_RESOLUTION,
+    parser.add_argument("--resolution", type=positive_number, default=DEFAULT_RESOLUTION,
                         help="occupancy map resolution [m/cell]")
-    parser.add_argument("--height-resolution", type=float, default=DEFAULT_HEIGHT_RESOLUTION,
+    parser.add_argument("--height-resolution", type=positive_number,
+                        default=DEFAULT_HEIGHT_RESOLUTION,
                         help="height map resolution [m/cell]")
-    parser.add_argument("--margin", type=float, default=DEFAULT_MARGIN,
+    parser.add_argument("--margin", type=non_negative_number, default=DEFAULT_MARGIN,
                         help="free floor around the geoms [m]")
-    parser.add_argument("--min-height", type=float, default=0.0,
+    parser.add_argument("--min-height", type=non_negative_number, default=0.0,
                         help="geoms not taller than this [m] are left out of the occupancy map")
     args = parser.parse_args(argv)
     from nao_sim.world import WorldError

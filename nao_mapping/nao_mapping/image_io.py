@@ -36,6 +36,9 @@ class Image:
     samples: np.ndarray
     maxval: int
     has_alpha: bool
+    # a PGM/PPM's own maximum when it is neither 255 nor 65535: Pillow rescaled its samples
+    # to ``maxval`` (fine for grey levels, not for samples that count height steps)
+    file_maxval: int | None = None
 
     @property
     def grey(self) -> np.ndarray:
@@ -58,11 +61,19 @@ def read_image(path: str | Path) -> Image:
             image.load()
     except FileNotFoundError:
         raise ImageError(f"cannot read image '{path}': no such file") from None
-    except (OSError, ValueError, SyntaxError) as error:
+    except (OSError, ValueError, SyntaxError, PIL.Image.DecompressionBombError) as error:
         raise ImageError(f"cannot read image '{path}': {error}") from None
+    file_maxval = _pnm_maxval(path) if image.format == "PPM" else None
+    if file_maxval in (255, 65535):
+        file_maxval = None
+    if image.mode == "F":
+        raise ImageError(f"cannot read image '{path}': floating-point samples are not a map "
+                         "image (a height map in metres is a .npy file)")
     if image.mode in _SIXTEEN_BIT_MODES:
-        samples = np.asarray(image).astype(np.uint16)[..., None]
-        return Image(samples, 65535, has_alpha=False)
+        wide = np.asarray(image)
+        if wide.size and (wide.min() < 0 or wide.max() > 65535):
+            raise ImageError(f"cannot read image '{path}': samples beyond 16 bits")
+        return Image(wide.astype(np.uint16)[..., None], 65535, False, file_maxval)
     if image.mode == "P":
         image = image.convert("RGBA" if "transparency" in image.info else "RGB")
     elif image.mode not in ("L", "LA", "RGB", "RGBA"):
@@ -70,7 +81,27 @@ def read_image(path: str | Path) -> Image:
     samples = np.asarray(image)
     if samples.ndim == 2:
         samples = samples[..., None]
-    return Image(samples, 255, has_alpha=image.mode.endswith("A"))
+    return Image(samples, 255, image.mode.endswith("A"), file_maxval)
+
+
+def _pnm_maxval(path: str | Path) -> int | None:
+    """The maximum sample value in a PGM/PPM header (None for a bitmap or a bad header)."""
+    try:
+        with open(path, "rb") as file:
+            head = file.read(4096)
+    except OSError:
+        return None
+    tokens: list[bytes] = []
+    for line in head.split(b"\n"):
+        tokens += line.split(b"#", 1)[0].split()
+        if len(tokens) >= 4:
+            break
+    if len(tokens) < 4 or tokens[0] not in (b"P2", b"P3", b"P5", b"P6"):
+        return None
+    try:
+        return int(tokens[3])
+    except ValueError:
+        return None
 
 
 def write_png(path: str | Path, grey: np.ndarray, alpha: np.ndarray | None = None) -> None:

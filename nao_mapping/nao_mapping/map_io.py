@@ -113,9 +113,17 @@ def _number(data: dict, key: str, path: Path, default: float | None = None) -> f
             raise MapFileError(f"'{path}': missing key '{key}'")
         return default
     value = data[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise MapFileError(f"'{path}': '{key}' must be a finite number, got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value):
+        raise MapFileError(f"'{path}': '{key}' must be a finite number, got {value!r:.40}")
     return float(value)
+
+
+def _finite(value: int | float) -> bool:
+    """math.isfinite, False for an int too large for a float (instead of OverflowError)."""
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
 
 
 def _info(data: dict, path: Path) -> GridInfo:
@@ -125,7 +133,7 @@ def _info(data: dict, path: Path) -> GridInfo:
     origin = data.get("origin")
     if (not isinstance(origin, (list, tuple)) or len(origin) != 3
             or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                       and math.isfinite(v) for v in origin)):
+                       and _finite(v) for v in origin)):
         raise MapFileError(f"'{path}': 'origin' must be a list [x, y, yaw] of finite numbers")
     return GridInfo(resolution, tuple(float(v) for v in origin))
 
@@ -163,6 +171,9 @@ def load_occupancy_map(yaml_path: str | Path) -> OccupancyMap:
     except ImageError as error:
         raise MapFileError(str(error)) from None
     shade = image.grey
+    if mode == "trinary" and image.has_alpha:
+        # nav2 (map_io.cpp) averages the opacity in with the three colour channels here
+        shade = (3.0 * shade + image.alpha) / 4.0
     p = shade if negate else 1.0 - shade
     cells = np.full(shade.shape, UNKNOWN, np.int16)
     if mode == "raw":
@@ -182,19 +193,25 @@ def load_occupancy_map(yaml_path: str | Path) -> OccupancyMap:
 
 def save_occupancy_map(grid: OccupancyMap, yaml_path: str | Path, image_format: str = "png",
                        free_thresh: float = 0.25, occupied_thresh: float = 0.65) -> Path:
-    """Save like nav2's map_saver in trinary mode: cells <= free_thresh * 100 -> 254 (free),
-    >= occupied_thresh * 100 -> 0 (occupied), anything else (incl. -1) -> 205 (unknown).
+    """Save like nav2's map_saver in trinary mode: cells <= rint(free_thresh * 100) -> 254
+    (free), else >= rint(occupied_thresh * 100) -> 0 (occupied), anything else (incl. -1) ->
+    205 (unknown).
     The YAML gets the fixed thresholds 0.65 / 0.196 that separate those three grey levels
     (as nav2's saver does since navigation2#5278: 205 must not read back as free).
 
     Returns the image path (``<yaml stem>.png`` or ``.pgm`` beside the YAML).
     """
     path = Path(yaml_path)
+    if not (_finite(free_thresh) and _finite(occupied_thresh)
+            and 0.0 <= free_thresh <= occupied_thresh <= 1.0):
+        raise MapFileError(f"need 0 <= free_thresh <= occupied_thresh <= 1, got {free_thresh}, "
+                           f"{occupied_thresh}")
+    free, occupied = round(free_thresh * 100), round(occupied_thresh * 100)  # nav2: rint
     cells = np.asarray(grid.data, np.int16)[::-1]
     grey = np.full(cells.shape, 205, np.uint8)
     known = (cells >= 0) & (cells <= 100)
-    grey[known & (cells <= free_thresh * 100)] = 254
-    grey[known & (cells >= occupied_thresh * 100)] = 0
+    grey[known & (cells >= occupied)] = 0
+    grey[known & (cells <= free)] = 254  # nav2 tests free first
     image = path.with_suffix(f".{image_format}")
     (write_png if image_format == "png" else write_pgm)(image, grey)
     _write_yaml(path, {"image": image.name, "mode": "trinary",
@@ -214,10 +231,15 @@ def load_height_map(yaml_path: str | Path) -> HeightMapData:
     if image_path.suffix == ".npy":
         try:
             heights = np.load(image_path, allow_pickle=False)
-        except (OSError, ValueError) as error:
-            raise MapFileError(f"cannot read height array '{image_path}': {error}") from None
-        if heights.ndim != 2 or not np.issubdtype(heights.dtype, np.floating):
-            raise MapFileError(f"'{image_path}': a height array is a 2-D float array")
+        except (OSError, ValueError, EOFError) as error:
+            raise MapFileError(f"cannot read height array '{image_path}': "
+                               f"{error or 'empty file'}") from None
+        if (not isinstance(heights, np.ndarray) or heights.ndim != 2
+                or not np.issubdtype(heights.dtype, np.floating)):
+            raise MapFileError(f"'{image_path}': a height array is a 2-D float array (.npy)")
+        if np.isinf(heights).any():
+            raise MapFileError(f"'{image_path}': heights must be finite (NaN: unknown), found "
+                               f"{int(np.isinf(heights).sum())} infinite")
         heights = heights.astype(np.float32)
     else:
         try:
@@ -226,11 +248,18 @@ def load_height_map(yaml_path: str | Path) -> HeightMapData:
             raise MapFileError(str(error)) from None
         if image.samples.shape[-1] != 1:
             raise MapFileError(f"'{image_path}': a height image must be single-channel grey")
+        if image.file_maxval is not None:
+            raise MapFileError(f"'{image_path}': a height PGM needs maxval 255 or 65535, not "
+                               f"{image.file_maxval} (its samples would be rescaled)")
         scale = _number(data, "height_scale", path)
         offset = _number(data, "height_offset", path, 0.0)
         unknown = data.get("unknown_value", None)
         if scale <= 0:
             raise MapFileError(f"'{path}': 'height_scale' must be positive")
+        if unknown is not None and (isinstance(unknown, bool) or not isinstance(unknown, int)
+                                    or not 0 <= unknown <= image.maxval):
+            raise MapFileError(f"'{path}': 'unknown_value' must be an integer sample value in "
+                               f"[0, {image.maxval}], got {unknown!r:.40}")
         values = image.samples[..., 0].astype(np.float64)
         heights = (offset + values * scale).astype(np.float32)
         if unknown is not None:

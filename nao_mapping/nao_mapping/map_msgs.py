@@ -45,7 +45,7 @@ def height_map_to_msg(height_map: HeightMapData, frame_id: str) -> HeightMap:
     msg = HeightMap()
     msg.header.frame_id = frame_id
     msg.info = grid_info_to_msg(height_map.info, height_map.heights.shape)
-    msg.data = np.ascontiguousarray(height_map.heights, np.float32).ravel()
+    msg.data = array.array("f", np.ascontiguousarray(height_map.heights, np.float32).tobytes())
     return msg
 
 

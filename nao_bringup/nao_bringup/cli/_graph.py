@@ -13,7 +13,6 @@ rclpy is imported lazily, so that ``nao --help`` and argument errors stay fast.
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import secrets
 import time
@@ -21,6 +20,7 @@ from collections.abc import Callable
 from typing import Any
 
 from nao_bringup.interfaces import InterfaceError, get_message_class, get_service_class
+from nao_common.cli_args import non_negative_number, positive_int, positive_number  # noqa: F401 (the CLI's argument types)
 
 DEFAULT_TIMEOUT = 5.0
 """Default wait for a named topic / service / node to be discovered [s]."""
@@ -259,30 +259,6 @@ def print_types(types: list[str], what: str, name: str, timeout: float) -> int:
     for type_name in types:
         print(type_name)
     return 0
-
-
-def positive_number(text: str) -> float:
-    """argparse type: a finite number > 0."""
-    value = float(text)
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
-    return value
-
-
-def positive_int(text: str) -> int:
-    """argparse type: an integer > 0."""
-    value = int(text)
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be an integer > 0, got {text}")
-    return value
-
-
-def non_negative_number(text: str) -> float:
-    """argparse type: a finite number >= 0."""
-    value = float(text)
-    if not (math.isfinite(value) and value >= 0):
-        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text}")
-    return value
 
 
 def run_with_node(verb: str, body: Callable[[CliSession], int | None],

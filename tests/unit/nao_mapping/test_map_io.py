@@ -184,3 +184,66 @@ def test_an_image_given_as_the_map_file_and_a_module_uri_are_clear_errors(tmp_pa
         load_occupancy_map(tmp_path / "map.png")
     with pytest.raises(MapFileError, match="no Python package 'os'"):
         resolve_path("package://os/x.yaml")
+
+
+def test_trinary_mode_averages_opacity_in_like_nav2(tmp_path):
+    """nav2's map_io averages alpha with the three colour channels in trinary mode: an opaque
+    205 pixel reads free, a transparent 254 pixel unknown; scale mode keeps alpha apart."""
+    grey = np.array([[205, 254, 0]], np.uint8)
+    write_png(tmp_path / "m.png", grey, np.array([[255, 0, 255]], np.uint8))
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(
+        {"image": "m.png", "resolution": 0.05, "origin": [0, 0, 0],
+         "occupied_thresh": 0.65, "free_thresh": 0.196}))
+    assert load_occupancy_map(tmp_path / "m.yaml").data.tolist() == [[0, -1, 100]]
+
+
+def height_yaml(tmp_path, image: str, **entries) -> str:
+    data = {"image": image, "resolution": 0.01, "origin": [0, 0, 0], "height_scale": 0.001}
+    (tmp_path / "h.yaml").write_text(yaml.safe_dump(data | entries))
+    return str(tmp_path / "h.yaml")
+
+
+def test_bad_height_maps_say_what_is_wrong(tmp_path):
+    write_png(tmp_path / "h.png", np.array([[0, 10]], np.uint16))
+    for unknown in ("0", 0.5, 70000, True):
+        with pytest.raises(MapFileError, match="'unknown_value' must be an integer"):
+            load_height_map(height_yaml(tmp_path, "h.png", unknown_value=unknown))
+    (tmp_path / "empty.npy").write_bytes(b"")
+    with pytest.raises(MapFileError, match="cannot read height array"):
+        load_height_map(height_yaml(tmp_path, "empty.npy"))
+    np.savez(tmp_path / "archive.npz", h=np.zeros((2, 2)))
+    (tmp_path / "archive.npz").rename(tmp_path / "archive.npy")
+    with pytest.raises(MapFileError, match="2-D float array"):
+        load_height_map(height_yaml(tmp_path, "archive.npy"))
+    np.save(tmp_path / "inf.npy", np.array([[0.0, np.inf]], np.float32))
+    with pytest.raises(MapFileError, match="must be finite"):
+        load_height_map(height_yaml(tmp_path, "inf.npy"))
+    # a 16-bit PGM whose maxval is not 65535: Pillow rescales it, the heights would be wrong
+    (tmp_path / "m.pgm").write_bytes(b"P5\n2 1\n4095\n" + np.array([0, 100], ">u2").tobytes())
+    with pytest.raises(MapFileError, match="maxval 255 or 65535"):
+        load_height_map(height_yaml(tmp_path, "m.pgm"))
+    import PIL.Image
+    PIL.Image.fromarray(np.array([[0.5, 1.0]], np.float32)).save(tmp_path / "f.tiff")
+    with pytest.raises(MapFileError, match="floating-point"):
+        load_height_map(height_yaml(tmp_path, "f.tiff"))
+    with pytest.raises(MapFileError, match="'resolution' must be a finite number"):
+        load_height_map(height_yaml(tmp_path, "h.png", resolution=10 ** 400))
+
+
+def test_saver_rounds_its_thresholds_like_nav2(tmp_path):
+    grid = OccupancyMap(np.array([[29, 30, 64, 65]], np.int8), GridInfo(0.05, (0, 0, 0)))
+    save_occupancy_map(grid, tmp_path / "s.yaml", free_thresh=0.29, occupied_thresh=0.645)
+    # rint(29.0) = 29 (0.29 * 100 is 28.999...), rint(64.5) = 64 (half to even)
+    assert read_image(tmp_path / "s.png").samples[..., 0].tolist() == [[254, 205, 0, 0]]
+    with pytest.raises(MapFileError, match="free_thresh <= occupied_thresh"):
+        save_occupancy_map(grid, tmp_path / "t.yaml", free_thresh=0.7, occupied_thresh=0.6)
+
+
+@pytest.mark.parametrize("option", [["--resolution", "0"], ["--resolution", "nan"],
+                                    ["--height-resolution", "-0.02"], ["--min-height", "nan"]])
+def test_the_exporter_refuses_bad_options(option, capsys):
+    from nao_mapping.export_world_maps import main
+
+    with pytest.raises(SystemExit) as exit_info:
+        main(["office", *option])
+    assert exit_info.value.code == 2 and "must be a finite number" in capsys.readouterr().err
