@@ -54,6 +54,9 @@ class LatticeParams:
 
     cell_size: float = 0.01  # m (the anchor's NAO value)
     angle_bins: int = 64  # bins over 2π (the anchor uses 128 for the NAO, 64 by default)
+    # lattice cells a map may have (about 50 bytes each while it is set: 40 M is 2 GB, a
+    # 63 x 63 m map at 1 cm); a larger map is refused with its size instead of exhausting memory
+    max_cells: int = 40_000_000
 
 
 @dataclass
@@ -173,8 +176,10 @@ class PlannerParams:
 
     def validate(self) -> None:
         """Raise ValueError on inconsistent values."""
-        if self.lattice.cell_size <= 0 or self.lattice.angle_bins < 4:
-            raise ValueError("lattice.cell_size must be > 0 and lattice.angle_bins >= 4")
+        if (self.lattice.cell_size <= 0 or self.lattice.angle_bins < 4
+                or self.lattice.max_cells < 1):
+            raise ValueError("lattice.cell_size must be > 0, lattice.angle_bins >= 4 and "
+                             "lattice.max_cells >= 1")
         if len(self.actions.steps) % 3 or not self.actions.steps:
             raise ValueError("actions.steps must hold (dx, dy, dθ) triples")
         if len(self.reachability.polygon_x) != len(self.reachability.polygon_y) or len(

@@ -329,23 +329,50 @@ class FootstepPlanner:
         return max(PAD, math.ceil(reach / self.lattice.cell) + 2)
 
     def set_occupancy_grid(self, source: MapSource) -> None:
-        """Use a new occupancy grid (values -1, 0..100) for 2D planning."""
+        """Use a new occupancy grid (values -1, 0..100) for 2D planning (raises ValueError
+        for a map beyond ``lattice.max_cells``; the previous map then stays)."""
+        self._check_size(source)
         cp = self.params.collision
-        terrain = Terrain2D(source, self.lattice.cell, cp.occupied_threshold,
-                            cp.unknown_is_obstacle, self.pad)
-        self.terrains["2d"] = terrain
-        self.checkers["2d"] = FootstepChecker(terrain, self.lattice, self.params)
-        self.expanders["2d"] = Expander(self.checkers["2d"])
-        self._prepare_map("2d")
+        self._use("2d", Terrain2D(source, self.lattice.cell, cp.occupied_threshold,
+                                  cp.unknown_is_obstacle, self.pad))
 
     def set_height_map(self, source: MapSource) -> None:
-        """Use a new height map (heights [m], NaN unknown) for height-map planning."""
-        terrain = TerrainHeight(source, self.lattice.cell,
-                                self.params.collision.unknown_is_obstacle, self.pad)
-        self.terrains["height_map"] = terrain
-        self.checkers["height_map"] = FootstepChecker(terrain, self.lattice, self.params)
-        self.expanders["height_map"] = Expander(self.checkers["height_map"])
-        self._prepare_map("height_map")
+        """Use a new height map (heights [m], NaN unknown) for height-map planning (raises
+        ValueError for a map beyond ``lattice.max_cells``; the previous map then stays)."""
+        self._check_size(source)
+        self._use("height_map", TerrainHeight(source, self.lattice.cell,
+                                              self.params.collision.unknown_is_obstacle,
+                                              self.pad))
+
+    def _check_size(self, source: MapSource) -> None:
+        rows, cols = source.data.shape
+        cell, pad = self.lattice.cell, self.pad
+        cells = ((math.ceil(cols * source.resolution / cell - 1e-9) + 2 * pad)
+                 * (math.ceil(rows * source.resolution / cell - 1e-9) + 2 * pad))
+        limit = self.params.lattice.max_cells
+        if cells > limit:
+            raise ValueError(f"map of {cols * source.resolution:.1f} x "
+                             f"{rows * source.resolution:.1f} m is {cells / 1e6:.0f} M lattice "
+                             f"cells of {cell:g} m, more than lattice.max_cells "
+                             f"({limit / 1e6:g} M): crop it or plan on a coarser lattice")
+
+    def _use(self, kind: str, terrain: Terrain2D | TerrainHeight) -> None:
+        """Switch ``kind`` to ``terrain`` with its checker and expander, all or nothing."""
+        checker = FootstepChecker(terrain, self.lattice, self.params)
+        expander = Expander(checker)
+        before = (self.terrains.get(kind), self.checkers.get(kind), self.expanders.get(kind))
+        self.terrains[kind], self.checkers[kind], self.expanders[kind] = terrain, checker, \
+            expander
+        try:
+            self._prepare_map(kind)
+        except BaseException:
+            for table, old in zip((self.terrains, self.checkers, self.expanders), before,
+                                  strict=True):
+                if old is None:
+                    table.pop(kind, None)
+                else:
+                    table[kind] = old
+            raise
 
     def terrain_kind(self, requested: str = "") -> str:
         """The terrain a request uses (raises RequestError if its map is missing)."""
@@ -421,7 +448,8 @@ class FootstepPlanner:
         for name, pose in (("start_left", request.start_left),
                            ("start_right", request.start_right), ("goal", request.goal)):
             if len(pose) != 3 or not all(math.isfinite(v) for v in pose):
-                raise RequestError(f"{name} pose is not finite (NaN or inf): {pose}")
+                raise RequestError(f"{name} pose is not finite (NaN or inf, or a zero-length "
+                                   f"orientation quaternion): {pose}")
         planner = request.planner or sp.planner
         if planner not in PLANNERS:
             raise RequestError(f"unknown planner '{planner}' (known: {', '.join(PLANNERS)})")

@@ -81,6 +81,9 @@ class PlannerNode(Node):
         except ValueError as error:
             self.get_logger().error(f"ignoring {kind} map: {error}")
             return
+        except Exception as error:  # noqa: BLE001 - e.g. MemoryError: keep the old map, live on
+            self.get_logger().error(f"ignoring {kind} map: it could not be set: {error!r}")
+            return
         self.map_frames[kind] = msg.header.frame_id or "map"
         rows, cols = source.data.shape
         self.get_logger().info(f"{kind} map {cols}x{rows} at {source.resolution} m in "
@@ -129,11 +132,12 @@ class PlannerNode(Node):
             kind = self.planner.terrain_kind()
         except ValueError as error:
             return PlanResult(False, str(error)), ""
-        map_frame = self.map_frames[kind]
-        frame = request.goal.header.frame_id or map_frame
-        if frame.lstrip("/") != map_frame.lstrip("/"):
-            return PlanResult(False, f"goal frame '{frame}' is not the map frame "
-                                     f"'{map_frame}'; give the goal in '{map_frame}'"), frame
+        map_frame = self.map_frames[kind].lstrip("/")
+        given = request.goal.header.frame_id or map_frame
+        if given.lstrip("/") != map_frame:
+            return PlanResult(False, f"goal frame '{given}' is not the map frame "
+                                     f"'{map_frame}'; give the goal in '{map_frame}'"), map_frame
+        frame = map_frame  # plans and markers: tf2 refuses frame ids with a leading '/'
         if request.use_current_feet:
             try:
                 feet = [planar_pose(self.tf.lookup(frame, name))[:3]

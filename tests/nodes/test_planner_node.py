@@ -118,6 +118,10 @@ def test_planner_node_plans_and_rejects_bad_requests(ros_node, tmp_path):
             again = call(ros_node, client, request(goal=(2.5, 3.0, 0.0), planner="arastar",
                                                    time_limit=3.0))
             assert again.success, again.message
+            slashed = request(goal=(2.5, 3.0, 0.0))
+            slashed.goal.header.frame_id = "/map"  # accepted, but tf2 refuses '/map' in plans
+            answer = call(ros_node, client, slashed)
+            assert answer.success and answer.plan.header.frame_id == "map", answer.message
             assert planner_system.is_alive("footstep_planner")
 
 

@@ -268,3 +268,34 @@ def test_outside_a_rotated_map_names_its_bounding_box():
                                       planner="weighted_astar"))
     assert not result.success
     assert "is outside the map [-3.00, 0.00] x [0.00, 2.00]" in result.message, result.message
+
+
+def test_a_map_beyond_the_cell_budget_is_refused_and_the_old_map_stays():
+    planner, _ = empty_planner(PlannerParams(lattice=LatticeParams(max_cells=200_000)))
+    kept = planner.terrains["2d"]
+    with pytest.raises(ValueError, match="lattice.max_cells"):
+        planner.set_occupancy_grid(MapSource(np.zeros((100, 100), np.int8), 0.05))  # 5 x 5 m
+    assert planner.terrains["2d"] is kept
+    assert planner.plan(PlanRequest(START_L, START_R, (0.8, 0.0, 0.0))).success
+
+
+def test_a_map_that_fails_while_it_is_set_leaves_the_old_one(monkeypatch):
+    planner, _ = empty_planner()
+    kept = (planner.terrains["2d"], planner.checkers["2d"], planner.expanders["2d"])
+
+    def fail(kind):
+        raise MemoryError("no room")
+    monkeypatch.setattr(planner, "_prepare_map", fail)
+    with pytest.raises(MemoryError):
+        planner.set_occupancy_grid(MapSource(np.zeros((300, 300), np.int8), 0.01))
+    assert (planner.terrains["2d"], planner.checkers["2d"], planner.expanders["2d"]) == kept
+
+
+def test_maps_of_new_widths_replace_the_compiled_tables_of_the_old_width():
+    planner, _ = empty_planner()
+    for cols in (300, 350, 400):
+        planner.set_occupancy_grid(MapSource(np.zeros((200, cols), np.int8), 0.01,
+                                             (-0.5, -1.0, 0.0)))
+    widths = [width for width, kind in planner.lattice.compiled if kind == "2d"]
+    assert widths == [planner.expanders["2d"].width]  # a growing map does not pile them up
+    assert planner.plan(PlanRequest(START_L, START_R, (1.0, 0.0, 0.0))).success
