@@ -25,13 +25,15 @@ it; a guard condition wakes the wait), ``ExternalShutdownException`` is raised.
 from __future__ import annotations
 
 import signal
+import sys
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import ExitStack, contextmanager
 
 import rclpy
 from rclpy.event_handler import EventHandler
+from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
@@ -132,6 +134,17 @@ def spin_waking(node: Node, period: float = 0.5) -> None:
     """
     while rclpy.ok(context=node.context):
         rclpy.spin_once(node, timeout_sec=period)
+
+
+def start_node(factory: Callable[[], Node], name: str) -> Node | None:
+    """``factory()``, or None after one line on stderr when the node can not start from its
+    parameters (a ValueError of their checks, rclpy's ParameterException for a wrong type): a
+    user's bad value is not a traceback. The caller then exits with 1."""
+    try:
+        return factory()
+    except (ValueError, ParameterException) as error:
+        print(f"{name}: error: cannot start: {error}", file=sys.stderr, flush=True)
+        return None
 
 
 @contextmanager

@@ -7,7 +7,8 @@ floats) are therefore declared with dynamic typing: an int (or a list of ints) a
 and :func:`~nao_common.dataclass_params.from_flat` converts it, and rejects other types by name.
 (A list mixing ints and floats is refused by rcl itself when it reads a params file; the
 orchestrator writes system files' inline lists as floats for that reason.) The values are read
-once, at start: setting them later has no effect.
+once, at start, so the parameters are declared read-only: ``ros2 param set`` (or ``nao param
+set``) is refused with rcl's "read-only" reason instead of succeeding without effect.
 """
 
 from __future__ import annotations
@@ -23,6 +24,6 @@ def declare_flat(node: Node, defaults: dict[str, Any]) -> dict[str, Any]:
     for name, value in defaults.items():
         numeric = isinstance(value, float) or (
             isinstance(value, list) and value and all(isinstance(v, float) for v in value))
-        descriptor = ParameterDescriptor(dynamic_typing=bool(numeric))
+        descriptor = ParameterDescriptor(dynamic_typing=bool(numeric), read_only=True)
         node.declare_parameter(name, value, descriptor)
     return {name: node.get_parameter(name).value for name in defaults}

@@ -105,8 +105,9 @@ REP120_FRAMES: tuple[str, ...] = (
     "base_link", "torso", "gaze", "l_sole", "r_sole", "l_ankle", "r_ankle",
     "l_wrist", "r_wrist", "l_gripper", "r_gripper",
 )
-"""The REP-120 humanoid frames this model provides (``base_footprint`` and ``odom`` are
-published by the estimator, not by the robot model)."""
+"""The REP-120 humanoid frames this model provides. ``odom`` comes from the walking node
+(``odom -> base_link``, leg odometry); REP-120's ``base_footprint`` is not published by this
+stack."""
 
 FSR_FRAMES: tuple[str, ...] = tuple(f.name for f in FIXED_FRAMES if "Fsr" in f.name)
 """The 8 foot force sensor frames; the MJCF ``touch`` sensor of ``XFsrYY_frame`` is ``XFsrYY``."""

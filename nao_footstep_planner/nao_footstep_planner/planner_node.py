@@ -27,7 +27,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
 from nao_common.dataclass_params import from_flat, to_flat
-from nao_common.lean_spin_node import spin_waking, until_shutdown
+from nao_common.lean_spin_node import spin_waking, start_node, until_shutdown
 from nao_common.ros_params import declare_flat
 from nao_common.tf_tree import TransformTree, matrix, planar_pose
 from nao_footstep_planner.conversions import map_source, markers_msg, plan_msg, pose_2d
@@ -159,12 +159,15 @@ def main(args: list[str] | None = None) -> None:
     node = None
     try:
         with until_shutdown():
-            node = PlannerNode()
-            spin_waking(node)  # an idle node must still end on SIGTERM
+            node = start_node(PlannerNode, "footstep_planner")
+            if node is not None:
+                spin_waking(node)  # an idle node must still end on SIGTERM
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+    if node is None:
+        sys.exit(1)
 
 
 if __name__ == "__main__":

@@ -50,7 +50,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, PointCloud2
 
 from nao_common.dataclass_params import from_flat, to_flat
-from nao_common.lean_spin_node import spin_lean, until_shutdown
+from nao_common.lean_spin_node import spin_lean, start_node, until_shutdown
 from nao_common.ros_params import declare_flat
 from nao_description.joints import JOINT_NAMES
 from nao_msgs.msg import FootPressure, JointCommand, SimStatus
@@ -353,12 +353,15 @@ def main(args: list[str] | None = None) -> None:
     node = None
     try:
         with until_shutdown():
-            node = SimNode()
-            spin_lean(node)
+            node = start_node(SimNode, "sim")
+            if node is not None:
+                spin_lean(node)
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+    if node is None:
+        sys.exit(1)
 
 
 if __name__ == "__main__":

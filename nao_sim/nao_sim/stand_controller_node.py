@@ -18,7 +18,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
 from nao_common.dataclass_params import convert, from_flat, to_flat
-from nao_common.lean_spin_node import spin_lean, until_shutdown
+from nao_common.lean_spin_node import spin_lean, start_node, until_shutdown
 from nao_common.ros_params import declare_flat
 from nao_description.joints import ACTUATED_JOINT_NAMES
 from nao_msgs.msg import JointCommand
@@ -71,12 +71,15 @@ def main(args: list[str] | None = None) -> None:
     node = None
     try:
         with until_shutdown():
-            node = StandController()
-            spin_lean(node)
+            node = start_node(StandController, "stand_controller")
+            if node is not None:
+                spin_lean(node)
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+    if node is None:
+        sys.exit(1)
 
 
 if __name__ == "__main__":

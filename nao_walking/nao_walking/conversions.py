@@ -81,12 +81,23 @@ def pose_to_msg(pose: FootPose) -> Pose:
 
 
 def sensors_from_msgs(joints: JointState, imu: Imu, pressure: FootPressure) -> Sensors:
-    """One tick of sensors (times from the joint state stamp)."""
+    """One tick of sensors (times from the joint state stamp); raises ConversionError for a
+    non-finite value (one NaN would reach the leg odometry's feet and stay there)."""
     names = list(joints.name)
     positions = dict(zip(names, (float(v) for v in joints.position), strict=False))
     velocities = dict(zip(names, (float(v) for v in joints.velocity), strict=False)) \
         if len(joints.velocity) == len(names) else None
     q = imu.orientation
+    w = imu.angular_velocity
+    readings = {"joint positions": positions.values(),
+                "joint velocities": velocities.values() if velocities else (),
+                "IMU orientation": (q.w, q.x, q.y, q.z), "IMU angular velocity": (w.x, w.y, w.z),
+                "foot pressure": (pressure.left_total, pressure.right_total, pressure.left_cop.x,
+                                  pressure.left_cop.y, pressure.right_cop.x,
+                                  pressure.right_cop.y)}
+    for what, values in readings.items():
+        if not all(math.isfinite(v) for v in values):
+            raise ConversionError(f"non-finite {what}")
     return Sensors(stamp_ns(joints.header.stamp) * 1e-9, positions,
                    np.array([imu.angular_velocity.x, imu.angular_velocity.y,
                              imu.angular_velocity.z]),

@@ -141,3 +141,6 @@ class WalkParams:
             raise ValueError("velocity limits must be finite and >= 0 (0 forbids that motion)")
         if not all(math.isfinite(x) and x > 0 for x in v.acceleration):
             raise ValueError("velocity.acceleration must be finite and > 0")
+        if not (math.isfinite(v.timeout) and v.timeout > 0) or v.steps_ahead < 1:
+            raise ValueError("velocity.timeout must be finite and > 0 s, velocity.steps_ahead "
+                             ">= 1 (with 0, /cmd_vel would never start a step)")

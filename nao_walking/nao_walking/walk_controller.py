@@ -161,6 +161,7 @@ class WalkController:
         self._upper = np.array([JOINTS_BY_NAME[n].upper for n in MOTOR_NAMES])
         self.started = False
         self.status = WalkStatus(mode=p.mode)
+        self.odom_torso = pin.SE3.Identity()  # T_odom_torso of the last tick
 
     # ----- set-up ---------------------------------------------------------------------------
 
@@ -428,6 +429,7 @@ class WalkController:
             self.fallen = True
             self.velocity = None
             self.status.message = reason
+            self.odom_torso = odom_torso  # also on a first tick that finds the robot down
             return self._fallen_output(sensors)
         joints = dict(target.joints)
         if p.stabilizer.enabled:
@@ -563,6 +565,7 @@ class WalkController:
             self.fallen = True
             self.velocity = None
             self.status.message = reason
+            self.odom_torso = odom_torso  # also on a first tick that finds the robot down
             return self._fallen_output(sensors)
         speed = self.velocity.vx if self.velocity is not None else 0.0
         joints = self.cpg.targets(t, speed, self.velocity is not None)

@@ -35,7 +35,7 @@ from rclpy.task import Future
 from sensor_msgs.msg import Imu, JointState
 
 from nao_common.dataclass_params import convert, from_flat, to_flat
-from nao_common.lean_spin_node import until_shutdown
+from nao_common.lean_spin_node import start_node, until_shutdown
 from nao_common.ros_params import declare_flat
 from nao_common.tf_tree import TransformTree, apply_planar, matrix
 from nao_msgs.action import ExecuteFootsteps
@@ -114,7 +114,11 @@ class WalkingNode(Node):
     def process(self, joints: JointState, imu: Imu, pressure: FootPressure) -> None:
         stamp_ns = conv.stamp_ns(joints.header.stamp)
         tick = round(stamp_ns / self.period_ns)
-        sensors = conv.sensors_from_msgs(joints, imu, pressure)
+        try:
+            sensors = conv.sensors_from_msgs(joints, imu, pressure)
+        except conv.ConversionError as error:
+            self._warn("sensors", f"skipping tick {tick}: {error}")
+            return
         self.now = sensors.time
         restarted = self._last_tick is None or tick < self._last_tick or (
             tick - self._last_tick > round(1e9 / self.period_ns))
@@ -131,15 +135,16 @@ class WalkingNode(Node):
         except (KeyError, ValueError) as error:
             self._warn("tick", f"cannot control tick {tick}: {error}")
             return
-        self._last_tick = tick
         status = out.status
         torso = self.controller.odom_torso
         self.pub_command.publish(conv.command_to_msg(out, tick, joints.header.stamp))
         self.pub_state.publish(conv.state_to_msg(status, joints.header.stamp, self.odom_frame))
         twist = np.zeros(6)
-        if self._last_torso is not None and not restarted:
-            twist = pin.log6(self._last_torso.actInv(torso)).vector / self.params.control_period
+        elapsed = 0.0 if restarted else (tick - self._last_tick) * self.params.control_period
+        if self._last_torso is not None and elapsed > 0:  # (ticks may have been lost)
+            twist = pin.log6(self._last_torso.actInv(torso)).vector / elapsed
         self._last_torso = torso
+        self._last_tick = tick
         odom, tf = conv.odometry_to_msgs(torso, twist, joints.header.stamp, self.odom_frame,
                                          self.base_frame)
         self.pub_odom.publish(odom)
@@ -161,6 +166,12 @@ class WalkingNode(Node):
             return
         if self._goal is not None:
             self._warn("cmd_vel_busy", "ignoring /cmd_vel while a footstep plan runs")
+            return
+        c = self.controller
+        if (c.velocity is None and not command.is_zero()
+                and self.now < c.schedule.end_time):  # the controller would drop it silently
+            self._warn("cmd_vel_stopping", "ignoring /cmd_vel until the walk has stopped "
+                       "(its last steps close the feet)")
             return
         self._last_cmd_vel = self.now
         self.controller.set_velocity(command, self.now)
@@ -304,14 +315,17 @@ def main(args: list[str] | None = None) -> None:
     executor = SingleThreadedExecutor()
     try:
         with until_shutdown():
-            node = WalkingNode()
-            executor.add_node(node)
-            executor.spin()
+            node = start_node(WalkingNode, "walking")
+            if node is not None:
+                executor.add_node(node)
+                executor.spin()
     finally:
         executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+    if node is None:
+        sys.exit(1)
 
 
 if __name__ == "__main__":

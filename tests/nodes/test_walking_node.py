@@ -4,6 +4,8 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -233,3 +235,19 @@ def test_sim_reset_aborts_the_walk_and_the_walk_starts_over(ros_node, tmp_path):
         # the command in flight for the tick before the reset was dropped, not rejected
         assert statuses[-1].rejected_commands == 0, statuses[-1].last_command_error
     assert end.x - start.x > 0.15
+
+
+@pytest.mark.parametrize(("module", "arguments", "reason"), [
+    ("nao_walking.walking_node", ["velocity.steps_ahead:=0"], "velocity.steps_ahead >= 1"),
+    ("nao_walking.walking_node", ["mode:=3"], "mode"),  # an int for a string parameter
+    ("nao_footstep_planner.planner_node", ["lattice.angle_bins:=2"], "lattice.angle_bins"),
+    ("nao_sim.sim_node", ["control_period:=-0.01"], "control_period"),
+])
+def test_bad_start_parameters_are_one_line_and_exit_1(module, arguments, reason):
+    """A user's bad value ends the node with one line naming it (it was a traceback)."""
+    ros_args = [part for a in arguments for part in ("-p", a)]
+    result = subprocess.run([sys.executable, "-m", module, "--ros-args", *ros_args],
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 1, result.stderr
+    assert "Traceback" not in result.stderr, result.stderr
+    assert "error: cannot start:" in result.stderr and reason in result.stderr, result.stderr

@@ -116,11 +116,26 @@ def test_fall_detection_goes_limp_and_refuses_plans():
     assert c.tick(sensors(0.02)).status.phase == PHASE_FALLEN
 
 
+def test_a_first_tick_that_finds_the_robot_down_still_has_an_odometry_pose():
+    """A walking node started (or reset) beside a fallen robot: its first tick falls, and the
+    node reads the odometry pose of that tick (it was unset, and the node died of it)."""
+    c = WalkController(WalkParams())
+    tilt = math.radians(80.0)
+    out = c.tick(sensors(0.0, np.array([math.cos(tilt / 2), 0.0, math.sin(tilt / 2), 0.0])))
+    assert out.status.phase == PHASE_FALLEN
+    assert np.isfinite(c.odom_torso.translation).all()
+
+
 def test_invalid_parameters_are_refused():
     params = WalkParams()
     params.preview.solver = "magic"
     with pytest.raises(ValueError):
         WalkController(params)
+    for name, value in (("steps_ahead", 0), ("timeout", 0.0), ("timeout", math.nan)):
+        params = WalkParams()
+        setattr(params.velocity, name, value)
+        with pytest.raises(ValueError, match=f"velocity.{name}"):
+            WalkController(params)
 
 
 def test_stabilizer_signs_and_limits():
