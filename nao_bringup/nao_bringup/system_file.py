@@ -174,6 +174,18 @@ def resolve_system_path(name: str) -> Path:
     return resolve_package_uri(f"{PACKAGE_URI}nao_bringup/systems/{name}.yaml")
 
 
+class SystemFileLoader(yaml.SafeLoader):
+    """YAML 1.1 (PyYAML's) plus YAML 1.2's exponent floats without a dot (``1e-3``), which rcl
+    reads as numbers too: PyYAML alone makes them strings, so ``gains: [0.5, 1e-3]`` was refused
+    as a mixed list and a lone ``tol: 1e-3`` worked only by being written back unquoted."""
+
+
+SystemFileLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
+
+
 def load_system_file(path: str | os.PathLike[str]) -> SystemSpec:
     """Read and validate a system file (see :func:`resolve_system_path` for names).
 
@@ -189,7 +201,7 @@ def load_system_file(path: str | os.PathLike[str]) -> SystemSpec:
         raise SystemFileError(f"cannot read system file '{file}': not a UTF-8 text file"
                               ) from None
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=SystemFileLoader)
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f":{mark.line + 1}:{mark.column + 1}" if mark is not None else ""

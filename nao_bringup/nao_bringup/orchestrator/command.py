@@ -73,9 +73,26 @@ def params_file_text(parameters: Mapping[str, object]) -> str:
             numbers = [v for v in value if isinstance(v, (int, float)) and not isinstance(v, bool)]
             if len(numbers) == len(value) and any(isinstance(v, float) for v in numbers):
                 return [float(v) for v in value]
+            return [uniform(v) for v in value]
+        if isinstance(value, str):
+            return _Quoted(value)
         return value
-    return yaml.safe_dump({"/**": {"ros__parameters": uniform(dict(parameters))}},
-                          sort_keys=False)
+    return yaml.dump({"/**": {"ros__parameters": uniform(dict(parameters))}},
+                     Dumper=_ParamsDumper, sort_keys=False)
+
+
+class _Quoted(str):
+    """A string parameter value, written single-quoted: rcl types a plain scalar itself, so
+    ``y``/``n`` became booleans and ``1e3``/``nan``/``inf`` doubles (quoted, it is a string)."""
+
+
+class _ParamsDumper(yaml.SafeDumper):
+    pass
+
+
+_ParamsDumper.add_representer(
+    _Quoted, lambda dumper, value: dumper.represent_scalar("tag:yaml.org,2002:str", str(value),
+                                                           style="'"))
 
 
 def ros_arguments(node: NodeSpec, params_files: list[Path], use_sim_time: bool | None) -> list[str]:

@@ -81,7 +81,8 @@ class ManagedProcess:
     def _copy_output(self) -> None:
         assert self._popen is not None and self._popen.stdout is not None
         with self.log_path.open("ab", buffering=0) as log:
-            for raw in iter(self._popen.stdout.readline, b""):
+            # at most 64 KiB a line: output without newlines is not held in memory whole
+            for raw in iter(lambda: self._popen.stdout.readline(65536), b""):
                 log.write(raw)
                 line = raw.decode("utf-8", errors="replace").rstrip("\r\n")
                 self.console.node_line(self.name, line)

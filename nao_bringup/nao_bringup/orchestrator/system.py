@@ -292,6 +292,7 @@ class System:
                          backoff=Backoff(spec.respawn_delay, spec.respawn_max_delay))
             if spec.ready is not None and spec.ready.kind in ("topic", "service"):
                 node.ready_name = resolve_ros_name(spec.ready.value, spec.namespace, spec.name)
+                _check_ros_name(spec.name, spec.ready.kind, node.ready_name)
                 needs_graph = True
             elif spec.ready is not None:
                 node.pattern = re.compile(spec.ready.value)
@@ -490,3 +491,16 @@ def load_system(path: str | os.PathLike[str], **options: Any) -> System:
     :class:`~nao_bringup.system_file.SystemFileError` for an invalid file.
     """
     return System(load_system_file(path), **options)
+
+
+def _check_ros_name(node: str, kind: str, name: str) -> None:
+    """A readiness topic or service name rclpy accepts, else an OrchestratorError before any
+    node starts (rclpy's own exception came out of ``nao up`` as a traceback, later)."""
+    from rclpy.validate_full_topic_name import validate_full_topic_name
+
+    try:
+        validate_full_topic_name(name, is_service=kind == "service")
+    except Exception as error:  # noqa: BLE001 - rclpy's InvalidTopicNameException and kin
+        reason = str(error).splitlines()[0]
+        raise OrchestratorError(f"node '{node}': ready {kind} '{name}' is not a valid ROS "
+                                f"name: {reason}") from None

@@ -135,3 +135,57 @@ def test_inline_lists_mixing_ints_and_floats_are_written_as_floats():
     assert params["ids"] == [1, 2] and all(isinstance(v, int) for v in params["ids"])
     assert params["names"] == ["a", 1] and params["flags"] == [True, False]
     assert params["nested"]["x"] == [1.0, 2.0] and isinstance(params["nested"]["x"][0], float)
+
+
+def test_string_parameters_stay_strings_for_rcl(tmp_path):
+    """rcl types a plain scalar itself: ``y``/``N`` became booleans and ``1e3``/``nan``
+    doubles. The params file quotes strings, and rcl (not PyYAML) reads them back as such."""
+    import rclpy
+    from rclpy.node import Node
+    from rclpy.signals import SignalHandlerOptions
+
+    values = {"axis": "y", "answer": "N", "scale": "1e3", "missing": "nan", "name": "nao",
+              "names": ["n", "on"], "gain": 1e-3, "count": 3, "on": True, "nested": {"s": "inf"}}
+    path = tmp_path / "params.yaml"
+    path.write_text(params_file_text(values))
+    context = rclpy.Context()
+    rclpy.init(args=["test", "--ros-args", "--params-file", str(path)], context=context,
+               signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        node = Node("params_test", context=context,
+                    automatically_declare_parameters_from_overrides=True)
+        read = {name: node.get_parameter(name).value
+                for name in ("axis", "answer", "scale", "missing", "name", "names", "gain",
+                             "count", "on", "nested.s")}
+        node.destroy_node()
+    finally:
+        rclpy.shutdown(context=context)
+    assert read == {"axis": "y", "answer": "N", "scale": "1e3", "missing": "nan", "name": "nao",
+                    "names": ["n", "on"], "gain": 1e-3, "count": 3, "on": True,
+                    "nested.s": "inf"}
+
+
+def test_system_files_read_exponent_floats_as_numbers():
+    from nao_bringup.system_file import SystemFileLoader
+
+    data = yaml.load("gains: [0.5, 1e-3]\ntol: 2E+5\nname: '1e3'\nword: e3", SystemFileLoader)
+    assert data == {"gains": [0.5, 0.001], "tol": 200000.0, "name": "1e3", "word": "e3"}
+    spec = parse_system(yaml.load(
+        "nodes: [{name: a, cmd: [sleep, '1'], parameters: [{gains: [0.5, 1e-3]}]}]",
+        SystemFileLoader), Path("."))
+    assert spec.nodes[0].parameters == ({"gains": [0.5, 0.001]},)
+
+
+@pytest.mark.parametrize(("ready", "kind"), [("{topic: 'bad name'}", "topic"),
+                                             ("{service: '2d_map'}", "service")])
+def test_an_invalid_readiness_name_fails_before_any_node_starts(tmp_path, ready, kind):
+    from nao_bringup.orchestrator.system import OrchestratorError, System
+
+    marker = tmp_path / "started"
+    spec = parse_system(yaml.safe_load(
+        f"nodes: [{{name: first, cmd: [touch, '{marker}']}}, "
+        f"{{name: second, cmd: [sleep, '30'], ready: {ready}}}]"), tmp_path)
+    system = System(spec, log_dir=tmp_path / "logs", stream=False)
+    with pytest.raises(OrchestratorError, match=f"ready {kind} .* is not a valid ROS name"):
+        system.up()
+    assert not marker.exists()
