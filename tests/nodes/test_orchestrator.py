@@ -393,6 +393,27 @@ nodes:
     assert f"process has died [pid {first}, killed by SIGKILL" in log
 
 
+def test_a_second_request_before_the_stop_begins_still_escalates(tmp_path):
+    """Two shutdown requests (Ctrl-C twice) in quick succession: the second skips the wait
+    after SIGINT, also when both came before the stop began (it was lost then)."""
+    (tmp_path / "system.yaml").write_text("""
+sigterm_timeout: 20
+nodes:
+  - name: stubborn
+    cmd: [sh, -c, "trap '' INT; echo ready; exec sleep 300"]
+    ros_args: false
+    ready: {log: "^ready$"}
+""")
+    system = load_system(tmp_path / "system.yaml", log_dir=tmp_path / "logs", stream=None)
+    system.up()
+    system.request_shutdown("first")
+    system.request_shutdown("second")
+    started = time.monotonic()
+    system.run(handle_signals=False)
+    assert time.monotonic() - started < 10.0  # not the 20 s SIGINT wait
+    assert not system.is_alive("stubborn")
+
+
 def test_python_api_readiness_timeout_raises_and_stops_children(tmp_path):
     (tmp_path / "system.yaml").write_text("""
 nodes:

@@ -444,7 +444,7 @@ class System:
                      if node.process is not None]
         phases = ((signal.SIGINT, self.sigterm_timeout), (signal.SIGTERM, self.sigkill_timeout),
                   (signal.SIGKILL, FINAL_KILL_WAIT))
-        self._escalate.clear()
+        # (not cleared here: a second request that came before this point still escalates)
         for signum, timeout in phases:
             alive = [(node, p) for node, p in processes if p.group_alive()]
             if not alive:
