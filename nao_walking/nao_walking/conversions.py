@@ -8,6 +8,7 @@ are checked and only its yaw is used.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -130,8 +131,11 @@ def state_to_msg(status: WalkStatus, stamp: Time, frame: str) -> WalkingState:
 
 
 def odometry_to_msgs(torso: pin.SE3, twist: np.ndarray, stamp: Time, odom_frame: str,
-                     base_frame: str) -> tuple[Odometry, TFMessage]:
-    """``/odom`` (pose of base_link in odom, twist in base_link) and the matching TF."""
+                     base_frame: str, pose_covariance: Sequence[float] = (0.0,) * 6,
+                     twist_covariance: Sequence[float] = (0.0,) * 6
+                     ) -> tuple[Odometry, TFMessage]:
+    """``/odom`` (pose of base_link in odom, twist in base_link) and the matching TF; the
+    covariances' diagonals (x, y, z, roll, pitch, yaw) as diff_drive_controller gives them."""
     quat = pin.Quaternion(torso.rotation)
     orientation = Quaternion(w=quat.w, x=quat.x, y=quat.y, z=quat.z)
     t = torso.translation
@@ -143,6 +147,8 @@ def odometry_to_msgs(torso: pin.SE3, twist: np.ndarray, stamp: Time, odom_frame:
     odom.pose.pose.orientation = orientation
     odom.twist.twist.linear = Vector3(x=float(twist[0]), y=float(twist[1]), z=float(twist[2]))
     odom.twist.twist.angular = Vector3(x=float(twist[3]), y=float(twist[4]), z=float(twist[5]))
+    odom.pose.covariance = np.diag(np.asarray(pose_covariance, float)).ravel()
+    odom.twist.covariance = np.diag(np.asarray(twist_covariance, float)).ravel()
     transform = TransformStamped()
     transform.header = odom.header
     transform.child_frame_id = base_frame

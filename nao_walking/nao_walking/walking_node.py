@@ -50,17 +50,38 @@ QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 TF_STATIC_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
 WARN_THROTTLE = 2.0  # s of wall time between repeated warnings
+# /odom covariance diagonals (x, y, z [m²], roll, pitch, yaw [rad²]; twist per s): the
+# starting values diff_drive_controller's examples give wheel odometry, for a user to tune
+# (parameters pose_covariance_diagonal, twist_covariance_diagonal); zeros told
+# robot_localization the leg odometry was exact
+ODOM_COVARIANCE = (0.001, 0.001, 0.001, 0.001, 0.001, 0.03)
+
+
+def covariance_diagonal(name: str, value) -> tuple[float, ...]:
+    """Six finite variances >= 0 (raises ValueError naming the parameter)."""
+    try:
+        values = convert(name, value, ODOM_COVARIANCE)
+    except (TypeError, ValueError):
+        values = ()
+    if len(values) != 6 or not all(math.isfinite(v) and v >= 0 for v in values):
+        raise ValueError(f"{name} must be 6 finite variances >= 0 (x, y, z, roll, pitch, "
+                         f"yaw), got {value}")
+    return values
 
 
 class WalkingNode(Node):
     def __init__(self) -> None:
         super().__init__("walking")
         defaults = to_flat(WalkParams()) | {"odom_frame": "odom", "base_frame": "base_link",
-                                            "feedback_period": 0.1}
+                                            "feedback_period": 0.1,
+                                            "pose_covariance_diagonal": list(ODOM_COVARIANCE),
+                                            "twist_covariance_diagonal": list(ODOM_COVARIANCE)}
         flat = declare_flat(self, defaults)
         self.odom_frame = str(flat.pop("odom_frame"))
         self.base_frame = str(flat.pop("base_frame"))
         self.feedback_period = convert("feedback_period", flat.pop("feedback_period"), 0.1)
+        self.covariances = [covariance_diagonal(name, flat.pop(name))
+                            for name in ("pose_covariance_diagonal", "twist_covariance_diagonal")]
         self.params = from_flat(WalkParams, flat)
         self.controller = WalkController(self.params)
         self.period_ns = round(self.params.control_period * 1e9)
@@ -146,7 +167,7 @@ class WalkingNode(Node):
         self._last_torso = torso
         self._last_tick = tick
         odom, tf = conv.odometry_to_msgs(torso, twist, joints.header.stamp, self.odom_frame,
-                                         self.base_frame)
+                                         self.base_frame, *self.covariances)
         self.pub_odom.publish(odom)
         self.pub_tf.publish(tf)
         if status.phase == PHASE_FALLEN and status.message:

@@ -131,6 +131,10 @@ def test_walk_one_metre_through_the_action(ros_node, tmp_path):
     # since the start as a vector (direction included), the truth's turned into odom.
     odom = odoms[-1].pose.pose.position
     assert odoms[-1].header.frame_id == "odom" and odoms[-1].child_frame_id == "base_link"
+    # the covariance diagonals robot_localization reads (zeros would claim an exact odometry)
+    assert np.diag(np.reshape(odoms[-1].pose.covariance, (6, 6))).tolist() == [
+        0.001, 0.001, 0.001, 0.001, 0.001, 0.03]
+    assert np.count_nonzero(odoms[-1].twist.covariance) == 6
     moved = np.array([odom.x - odom_start.position.x, odom.y - odom_start.position.y])
     turn = yaw_of(odom_start.orientation) - start_yaw
     rotation = np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
@@ -240,6 +244,8 @@ def test_sim_reset_aborts_the_walk_and_the_walk_starts_over(ros_node, tmp_path):
 @pytest.mark.parametrize(("module", "arguments", "reason"), [
     ("nao_walking.walking_node", ["velocity.steps_ahead:=0"], "velocity.steps_ahead >= 1"),
     ("nao_walking.walking_node", ["mode:=3"], "mode"),  # an int for a string parameter
+    ("nao_walking.walking_node", ["pose_covariance_diagonal:=[0.1, 0.1]"],
+     "pose_covariance_diagonal must be 6 finite variances"),
     ("nao_footstep_planner.planner_node", ["lattice.angle_bins:=2"], "lattice.angle_bins"),
     ("nao_sim.sim_node", ["control_period:=-0.01"], "control_period"),
 ])
