@@ -43,6 +43,7 @@ class StatePublisher(Node):
     def __init__(self) -> None:
         super().__init__("robot_state_publisher")
         self.core = StatePublisherCore()
+        self._last_stamp: tuple[int, int] | None = None
         self.tf = self.create_publisher(TFMessage, "/tf", TF_QOS)
         self.tf_static = self.create_publisher(TFMessage, "/tf_static", LATCHED)
         self.description = self.create_publisher(String, "/robot_description", LATCHED)
@@ -64,8 +65,13 @@ class StatePublisher(Node):
         transforms = self.core.update(positions)
         if not transforms:
             return
-        stamp = self.get_clock().now().to_msg() if is_zero_stamp(msg.header.stamp) else (
-            msg.header.stamp)
+        if is_zero_stamp(msg.header.stamp):
+            stamp = self.get_clock().now().to_msg()
+        elif (msg.header.stamp.sec, msg.header.stamp.nanosec) == self._last_stamp:
+            return  # a resent tick (a stalled lockstep): tf2 warns TF_REPEATED_DATA per link
+        else:
+            stamp = msg.header.stamp
+            self._last_stamp = (stamp.sec, stamp.nanosec)
         self.tf.publish(tf_message(transforms, stamp))
 
 

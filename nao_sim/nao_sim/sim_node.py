@@ -87,6 +87,9 @@ class SimNode(Node):
         self.pub_depth = self.create_publisher(PointCloud2, "/depth/points", SENSOR_QOS)
         self.pub_status = self.create_publisher(SimStatus, "/sim/status", SENSOR_QOS)
         camera_on = self.params.camera.rate > 0
+        if camera_on:  # at start: the first render would have raised mid-run
+            camera = self.params.camera
+            self.sim.check_camera(camera.name, camera.width, camera.height)
         self.pub_image = (self.create_publisher(Image, "/camera/top/image_raw", SENSOR_QOS)
                           if camera_on else None)
         self.pub_camera_info = (self.create_publisher(CameraInfo, "/camera/top/camera_info",
@@ -137,11 +140,14 @@ class SimNode(Node):
         if msg.tick < self._reset_tick:
             return  # answers a tick before the last /sim/reset, for a robot no longer there
         if self.params.mode == "lockstep" and msg.tick != self.sim.tick:
-            self._report(False, f"stale command for tick {msg.tick} (now {self.sim.tick})")
+            self._report(False, f"stale command for tick {msg.tick} (now {self.sim.tick}; "
+                                "is the controller's control_period the simulator's "
+                                f"{self.params.control_period:g} s?)")
             return
         result = self.sim.apply_command(*conv.command_from_msg(msg))
         self._report(result.accepted, result.error, result.clipped)
-        self._command_since_step = True
+        if result.accepted:  # a tick with only refused commands counts as a deadline miss
+            self._command_since_step = True
         if self.params.mode == "lockstep":
             self.advance()
 

@@ -296,6 +296,21 @@ class NaoSimulation:
 
         return cast
 
+    def check_camera(self, name: str, width: int, height: int) -> None:
+        """Raise ValueError unless ``name`` is a camera of the model and ``width`` x
+        ``height`` [px] fits its offscreen buffer (MuJoCo's renderer refuses larger images)."""
+        model = self.model
+        try:
+            model.camera(name)
+        except KeyError:
+            names = [model.camera(i).name for i in range(model.ncam)]
+            raise ValueError(f"camera.name '{name}' is not a camera of the model "
+                             f"(known: {', '.join(names)})") from None
+        limit = (model.vis.global_.offwidth, model.vis.global_.offheight)
+        if not (0 < width <= limit[0] and 0 < height <= limit[1]):
+            raise ValueError(f"camera.width x camera.height {width} x {height} must fit the "
+                             f"offscreen buffer {limit[0]} x {limit[1]}")
+
     def ground_truth(self) -> GroundTruth:
         d = self.data
         quat = d.qpos[3:7].copy()

@@ -40,6 +40,7 @@ class StandController(Node):
         self.pub = self.create_publisher(JointCommand, "/joint_commands", QOS)
         self.create_subscription(JointState, "/joint_states", self.on_joint_states, QOS)
         self._index: list[int] | None = None
+        self._names: list[str] | None = None  # the name list the index was made for
         # one command message, refilled every tick (names and stiffness never change)
         self._command = JointCommand(name=list(ACTUATED_JOINT_NAMES),
                                      stiffness=[self.params.stiffness] * len(ACTUATED_JOINT_NAMES))
@@ -48,12 +49,19 @@ class StandController(Node):
         stamp_ns = ns_from_stamp(msg.header.stamp)
         tick = round(stamp_ns / self.period_ns)
         t = stamp_ns * 1e-9
-        if self._index is None:
+        names = list(msg.name)
+        if names != self._names:  # another publisher, a bag, a hand-made message
             try:
-                self._index = [list(msg.name).index(n) for n in ACTUATED_JOINT_NAMES]
+                index = [names.index(n) for n in ACTUATED_JOINT_NAMES]
             except ValueError:
-                self.get_logger().error("joint_states lacks NAO joints; ignoring it")
+                self.get_logger().error("joint_states lacks NAO joints; ignoring it",
+                                        throttle_duration_sec=5.0)
                 return
+            if len(msg.position) != len(names):
+                self.get_logger().error("joint_states has names and positions of different "
+                                        "lengths; ignoring it", throttle_duration_sec=5.0)
+                return
+            self._index, self._names = index, names
         restarted = self.last_tick is None or tick < self.last_tick or (
             tick - self.last_tick > round(1e9 / self.period_ns))
         if restarted:

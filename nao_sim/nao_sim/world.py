@@ -140,7 +140,10 @@ def parse_world(data: Any, source: str = "<world>") -> World:
         raise WorldError(f"{source}: unknown keys {sorted(unknown)}")
     spawn_pose = _spawn(data.get("spawn"), f"{source}: spawn")
     geoms = []
-    for index, item in enumerate(data.get("geoms") or []):
+    items = data.get("geoms") or []
+    if not isinstance(items, list):
+        raise WorldError(f"{source}: geoms must be a list of geom mappings")
+    for index, item in enumerate(items):
         what = f"{source}: geom {index}"
         if not isinstance(item, dict):
             raise WorldError(f"{what} must be a mapping")
@@ -153,11 +156,13 @@ def parse_world(data: Any, source: str = "<world>") -> World:
         size = _floats(item.get("size"), 3 if kind == "box" else 2, f"{what} size")
         if min(size) <= 0:
             raise WorldError(f"{what}: sizes must be positive")
+        rgba = _floats(item.get("rgba", DEFAULT_RGBA), 4, f"{what} rgba")
+        if not all(0.0 <= c <= 1.0 for c in rgba):
+            raise WorldError(f"{what}: rgba values must lie in [0, 1]")
         geoms.append(Geom(
             name=str(item.get("name", f"geom_{index}")), type=kind,
             pos=_floats(item.get("pos"), 3, f"{what} pos"), size=size,
-            yaw=_floats([item.get("yaw", 0.0)], 1, f"{what} yaw")[0],
-            rgba=_floats(item.get("rgba", DEFAULT_RGBA), 4, f"{what} rgba")))
+            yaw=_floats([item.get("yaw", 0.0)], 1, f"{what} yaw")[0], rgba=rgba))
     names = [g.name for g in geoms]
     if len(set(names)) != len(names):
         raise WorldError(f"{source}: geom names must be unique")

@@ -181,3 +181,35 @@ def test_realtime_mode_paces_to_the_wall_clock_and_counts_missed_commands(ros_no
     # nobody sends commands: every tick held the last targets and was counted
     assert status.deadline_misses >= status.tick - 1
     assert not status.fallen
+
+
+def test_stand_controller_survives_a_foreign_joint_state(ros_node):
+    """A hand-made /joint_states (another layout, stamp 0: a restart for the controller) is
+    refused with a log line; the node used the first message's layout and died of it."""
+    import subprocess
+    import sys
+    import time
+
+    commands: list[JointCommand] = []
+    ros_node.create_subscription(JointCommand, "/joint_commands", commands.append, 10)
+    joints = ros_node.create_publisher(JointState, "/joint_states", 10)
+    stand = subprocess.Popen([sys.executable, "-m", "nao_sim.stand_controller_node"],
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        full = JointState(name=list(JOINT_NAMES), position=[0.0] * len(JOINT_NAMES))
+        full.header.stamp.sec = 5
+        assert ros_node.spin_until(lambda: (joints.publish(full), bool(commands))[1], 30.0)
+        foreign = JointState(name=["HeadYaw"], position=[0.1])  # stamp 0: a restart
+        for _ in range(5):
+            joints.publish(foreign)
+            time.sleep(0.05)
+        count = len(commands)
+        full.header.stamp.nanosec = 10_000_000
+        assert ros_node.spin_until(lambda: (joints.publish(full), len(commands) > count)[1],
+                                   10.0)
+        assert stand.poll() is None
+    finally:
+        stand.terminate()
+        output, _ = stand.communicate(timeout=30)
+    assert "Traceback" not in output, output
+    assert "lacks NAO joints" in output, output

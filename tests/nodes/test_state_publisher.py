@@ -177,6 +177,15 @@ def test_partial_and_bad_joint_states(publisher: subprocess.Popen[str], probe: P
     assert probe.tf_with_stamp(6) is None  # dropped, not kept as the knee's last angle
     assert probe.tf_with_stamp(5) is None
     assert all(np.isfinite(pose.homogeneous).all() for _, pose in tree.values())
+    # a resent tick (a stalled lockstep resends its stamp every second) is not republished:
+    # tf2 listeners warn TF_REPEATED_DATA for every link of it
+    resent = probe.joint_state(rest, 2003)
+    for _ in range(5):
+        probe.joints.publish(resent)
+        probe.executor.spin_once(timeout_sec=0.05)
+    probe.exchange(probe.joint_state(rest, 2004))
+    assert sum(1 for m in probe.tf if m.transforms and m.transforms[0].header.stamp.sec == 2003
+               ) == 1
 
     publisher.send_signal(signal.SIGINT)
     _, stderr = publisher.communicate(timeout=TIMEOUT)

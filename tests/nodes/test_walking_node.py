@@ -248,6 +248,8 @@ def test_sim_reset_aborts_the_walk_and_the_walk_starts_over(ros_node, tmp_path):
      "pose_covariance_diagonal must be 6 finite variances"),
     ("nao_footstep_planner.planner_node", ["lattice.angle_bins:=2"], "lattice.angle_bins"),
     ("nao_sim.sim_node", ["control_period:=-0.01"], "control_period"),
+    ("nao_sim.sim_node", ["camera.rate:=5.0", "camera.width:=1280", "camera.height:=960"],
+     "offscreen buffer"),
 ])
 def test_bad_start_parameters_are_one_line_and_exit_1(module, arguments, reason):
     """A user's bad value ends the node with one line naming it (it was a traceback)."""

@@ -284,3 +284,12 @@ def test_contacts_since_last_call_keep_a_brief_touch():
     touched = sim.contacts_since_last_call()
     assert set(standing) <= set(touched) and touched == sorted(set(touched))
     assert sim.contacts_since_last_call() == []  # nothing touched since
+
+
+def test_camera_settings_the_renderer_would_refuse_are_found_at_start():
+    sim = NaoSimulation(SimParams())
+    sim.check_camera("CameraTop", 640, 480)
+    with pytest.raises(ValueError, match="not a camera of the model"):
+        sim.check_camera("CameraSide", 320, 240)
+    with pytest.raises(ValueError, match="must fit the offscreen buffer 640 x 480"):
+        sim.check_camera("CameraTop", 1280, 960)

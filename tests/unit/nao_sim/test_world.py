@@ -82,6 +82,9 @@ def test_occupancy_grid_marks_tall_geoms_only():
      "geom 0 yaw must be numbers"),
     ({"name": "w", "geoms": [{"pos": [0, 0, 0], "size": [1, 1, 1], "yaw": float("inf")}]},
      "geom 0 yaw must be finite"),
+    ({"name": "w", "geoms": 5}, "geoms must be a list"),
+    ({"name": "w", "geoms": [{"pos": [0, 0, 0], "size": [1, 1, 1], "rgba": [1, 0, 0, 2]}]},
+     r"rgba values must lie in \[0, 1\]"),
 ])
 def test_malformed_worlds_are_rejected(bad, reason):
     with pytest.raises(WorldError, match=reason):
