@@ -15,6 +15,8 @@ from __future__ import annotations
 import argparse
 import os
 import secrets
+import sys
+import threading
 import time
 from collections.abc import Callable
 from typing import Any
@@ -280,22 +282,41 @@ def run_with_node(verb: str, body: Callable[[CliSession], int | None],
     rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.SIGTERM if own_sigint
                else SignalHandlerOptions.ALL)
     node = executor = None
+    code = 1  # what an exception (a CliError: main prints it) ends with
     try:
         with until_shutdown():
             node = Node(unique_node_name(verb), start_parameter_services=False,
                         enable_rosout=False)
             executor = SingleThreadedExecutor()
             executor.add_node(node)
-            return int(body(CliSession(node, executor)) or 0)
+            code = int(body(CliSession(node, executor)) or 0)
+            return code
+        code = 0
         return 0  # ended by SIGINT / SIGTERM
     finally:
+        # The command's work is done: a teardown that hangs (a fresh clone's `param set`
+        # printed its success and then did not exit for 60 s) must not keep it alive.
+        watchdog = threading.Timer(TEARDOWN_TIMEOUT, _exit_now, args=(lambda: code,))
+        watchdog.daemon = True
+        watchdog.start()
         # The executor first: left to the garbage collector after rclpy shut down, its
         # __del__ printed "Exception ignored ... InvalidHandle" tracebacks.
         if executor is not None:
-            executor.shutdown()
+            executor.shutdown(timeout_sec=TEARDOWN_TIMEOUT)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+        watchdog.cancel()
+
+
+TEARDOWN_TIMEOUT = 10.0  # s the CLI node's teardown may take before the process just exits
+
+
+def _exit_now(code: Callable[[], int]) -> None:
+    """End the process with ``code()`` now (DDS resources go with it)."""
+    print("nao: the ROS teardown did not finish; exiting", file=sys.stderr, flush=True)
+    sys.stdout.flush()
+    os._exit(code())
 
 
 # ---------------------------------------------------------------------- QoS options

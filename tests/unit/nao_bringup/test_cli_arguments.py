@@ -50,3 +50,25 @@ def test_a_window_below_one_is_a_usage_error(verb, capsys):
     with pytest.raises(SystemExit) as exit_info:
         build_parser().parse_args(["topic", verb, "/x", "-w", "-2"])
     assert exit_info.value.code == 2 and "must be an integer > 0" in capsys.readouterr().err
+
+
+def test_a_hanging_ros_teardown_does_not_keep_a_finished_command_alive():
+    """A `nao param set` printed its success and then did not exit for 60 s: the teardown
+    has TEARDOWN_TIMEOUT, then the process ends with the command's exit code."""
+    import subprocess
+    import sys
+    import time
+
+    script = """
+import sys, time, rclpy
+from nao_bringup.cli import _graph
+_graph.TEARDOWN_TIMEOUT = 1.0
+rclpy.try_shutdown = lambda: time.sleep(600)  # a teardown that never returns
+sys.exit(_graph.run_with_node("test", lambda session: (print("done", flush=True), 3)[1]))
+"""
+    started = time.monotonic()
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                            timeout=60)
+    assert time.monotonic() - started < 30
+    assert result.returncode == 3 and result.stdout == "done\n", result.stderr
+    assert "teardown did not finish" in result.stderr
