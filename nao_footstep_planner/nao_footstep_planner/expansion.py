@@ -58,10 +58,8 @@ class Expander:
         self.swept = checker.swept
         self.adaptive = self.lattice.params.actions.adaptive
         self.landings = checker.landings
-        compiled = self.lattice.compiled
-        for stale in [k for k in compiled if k[1] == self.terrain.kind and k[0] != self.width]:
-            del compiled[stale]  # one map per kind at a time: a growing map's old widths go
-        shared = compiled.setdefault((self.width, self.terrain.kind), {"tables": {}})
+        shared = self.lattice.compiled.setdefault((self.width, self.terrain.kind),
+                                                  {"tables": {}})
         self._compiled: dict[tuple[int, int], CompiledTable] = shared["tables"]
         if self.is_2d:
             self.distance = array("f", self.terrain.distance.ravel().tolist())

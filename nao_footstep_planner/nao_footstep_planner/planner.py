@@ -373,6 +373,11 @@ class FootstepPlanner:
                 else:
                     table[kind] = old
             raise
+        # one map per kind at a time: the tables of its other widths go (a growing map would
+        # pile them up), once the new map is in use (a failed one keeps the old map's)
+        compiled = self.lattice.compiled
+        for stale in [k for k in compiled if k[1] == kind and k[0] != expander.width]:
+            del compiled[stale]
 
     def terrain_kind(self, requested: str = "") -> str:
         """The terrain a request uses (raises RequestError if its map is missing)."""

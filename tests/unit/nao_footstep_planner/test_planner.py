@@ -289,6 +289,8 @@ def test_a_map_that_fails_while_it_is_set_leaves_the_old_one(monkeypatch):
     with pytest.raises(MemoryError):
         planner.set_occupancy_grid(MapSource(np.zeros((300, 300), np.int8), 0.01))
     assert (planner.terrains["2d"], planner.checkers["2d"], planner.expanders["2d"]) == kept
+    monkeypatch.undo()
+    assert planner.plan(PlanRequest(START_L, START_R, (0.8, 0.0, 0.0))).success  # still usable
 
 
 def test_maps_of_new_widths_replace_the_compiled_tables_of_the_old_width():
