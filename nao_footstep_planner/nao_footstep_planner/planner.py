@@ -31,7 +31,7 @@ from nao_footstep_planner.heuristics import Heuristic, coarse_graph, make_heuris
 from nao_footstep_planner.lattice import Lattice
 from nao_footstep_planner.params import HEURISTICS, PLANNERS, PlannerParams
 from nao_footstep_planner.search import GOAL, SearchResult, anytime_search, gc_paused
-from nao_footstep_planner.terrain import PAD, MapSource, Terrain2D, TerrainHeight
+from nao_footstep_planner.terrain import PAD, MapSource, Terrain2D, TerrainHeight, lattice_size
 
 Pose = tuple[float, float, float]
 COMPILED_HEURISTICS = ("euclidean", "euclidean_step", "geodesic", "dijkstra")
@@ -347,8 +347,8 @@ class FootstepPlanner:
     def _check_size(self, source: MapSource) -> None:
         rows, cols = source.data.shape
         cell, pad = self.lattice.cell, self.pad
-        cells = ((math.ceil(cols * source.resolution / cell - 1e-9) + 2 * pad)
-                 * (math.ceil(rows * source.resolution / cell - 1e-9) + 2 * pad))
+        lattice_rows, lattice_cols = lattice_size(source, cell)
+        cells = (lattice_rows + 2 * pad) * (lattice_cols + 2 * pad)  # PlanningGrid.shape
         limit = self.params.lattice.max_cells
         if cells > limit:
             raise ValueError(f"map of {cols * source.resolution:.1f} x "

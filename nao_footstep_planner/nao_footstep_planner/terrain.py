@@ -30,6 +30,13 @@ class MapSource:
     origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
+def lattice_size(source: MapSource, cell: float) -> tuple[int, int]:
+    """(rows, cols) of lattice cells of ``cell`` [m] covering the map, without the border."""
+    rows, cols = source.data.shape
+    return (int(math.ceil(rows * source.resolution / cell - 1e-9)),
+            int(math.ceil(cols * source.resolution / cell - 1e-9)))
+
+
 class PlanningGrid:
     """Geometry shared by both terrain kinds."""
 
@@ -40,8 +47,7 @@ class PlanningGrid:
         self.resolution = source.resolution
         rows, cols = source.data.shape
         self.size = (cols * source.resolution, rows * source.resolution)  # m (x, y)
-        self.cols = int(math.ceil(self.size[0] / cell - 1e-9))
-        self.rows = int(math.ceil(self.size[1] / cell - 1e-9))
+        self.rows, self.cols = lattice_size(source, cell)
         self.shape = (self.rows + 2 * pad, self.cols + 2 * pad)
         self._cos, self._sin = math.cos(source.origin[2]), math.sin(source.origin[2])
         self.cache: dict = {}  # per-map results of other modules (e.g. the heuristic's graph)
