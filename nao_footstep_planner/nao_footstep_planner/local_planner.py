@@ -115,7 +115,7 @@ class LocalPlanner:
                                 keep_best=True, min_expansions=MIN_EXPANSIONS)
         solution = search.solution
         path_keys = solution.path if solution else search.best_path
-        if not path_keys or len(path_keys) < 2:  # none, or only a start stance
+        if len(path_keys or ()) < 2:  # none, or only a start stance
             message = ("no step possible from the current feet" if search.stop_reason ==
                        "exhausted" else f"no step nearer to the intermediate goal within the "
                        f"budget ({search.expansions} states expanded)")
@@ -135,4 +135,3 @@ class LocalPlanner:
             return self.planner.goal_stance_free(goal)
         except RequestError:
             return False
-

@@ -32,6 +32,8 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 GOAL = -1
+
+
 class SearchProblem(Protocol):
     def expand(self, key: int) -> Iterable[tuple[int, float, float]]: ...
 

@@ -100,8 +100,7 @@ def sensors_from_msgs(joints: JointState, imu: Imu, pressure: FootPressure) -> S
         if not all(math.isfinite(v) for v in values):
             raise ConversionError(f"non-finite {what}")
     return Sensors(stamp_ns(joints.header.stamp) * 1e-9, positions,
-                   np.array([imu.angular_velocity.x, imu.angular_velocity.y,
-                             imu.angular_velocity.z]),
+                   np.array([w.x, w.y, w.z]),
                    np.array([q.w, q.x, q.y, q.z]), float(pressure.left_total),
                    float(pressure.right_total),
                    np.array([pressure.left_cop.x, pressure.left_cop.y]),

@@ -237,15 +237,16 @@ def plan_message(plan: WalkPlan, frame: str) -> FootstepPlan:
     return msg
 
 
-def mission_system(mission: Mission, run_dir: Path, spec: SystemSpec | None = None
-                   ) -> SystemSpec:
+def mission_system(mission: Mission, run_dir: Path, spec: SystemSpec | None = None,
+                   wait: int | None = None) -> SystemSpec:
     """The mission's system file, with the world set on the simulator and a bag recorder (a
-    system :func:`check_system` accepted: it has the simulator)."""
+    system :func:`check_system` accepted: it has the simulator); ``wait``: the simulator's
+    :func:`recorder_wait`, if already read."""
     spec = spec or load_system_file(mission.system)
     sim = spec.node(SIM_NODE)
     overrides = {"world": mission.world}
     if mission.record:
-        overrides["wait_for_subscribers"] = recorder_wait(spec)
+        overrides["wait_for_subscribers"] = recorder_wait(spec) if wait is None else wait
     nodes = [dataclasses.replace(n, parameters=(*n.parameters, overrides)) if n is sim else n
              for n in spec.nodes]
     if mission.record:
@@ -265,11 +266,10 @@ def run_mission(mission: Mission, runs_root: str | Path = "runs",
     """
     spec = load_system_file(mission.system)
     plans, frame = mission_plans(mission, spec)
-    if mission.record:
-        recorder_wait(spec)  # its errors before a run folder exists
+    wait = recorder_wait(spec) if mission.record else None  # its errors before a run folder
     run_dir = new_run_dir(runs_root)
     summary = RunSummary(mission=mission, run_dir=run_dir)
-    system = System(mission_system(mission, run_dir, spec), log_dir=run_dir / "logs",
+    system = System(mission_system(mission, run_dir, spec, wait), log_dir=run_dir / "logs",
                     stream=True, echo_nodes=False)
     monitor = _Monitor()
     summary.obstacles = world_obstacles(mission.world)
