@@ -22,7 +22,12 @@ from collections.abc import Callable
 from typing import Any
 
 from nao_bringup.interfaces import InterfaceError, get_message_class, get_service_class
-from nao_common.cli_args import non_negative_number, positive_int, positive_number  # noqa: F401 (the CLI's argument types)
+from nao_common.cli_args import (  # noqa: F401 (the CLI's argument types)
+    non_negative_int,
+    non_negative_number,
+    positive_int,
+    positive_number,
+)
 
 DEFAULT_TIMEOUT = 5.0
 """Default wait for a named topic / service / node to be discovered [s]."""
@@ -217,6 +222,13 @@ class CliSession:
             return future.result()
         finally:
             self.node.destroy_client(client)
+
+
+def add_timeout(parser: argparse.ArgumentParser, what: str, note: str = "") -> None:
+    """The ``--timeout`` option [s, finite, >= 0]: help "seconds to wait ``what`` (default
+    :data:`DEFAULT_TIMEOUT`)``note``"."""
+    parser.add_argument("--timeout", type=non_negative_number, default=DEFAULT_TIMEOUT,
+                        help=f"seconds to wait {what} (default {DEFAULT_TIMEOUT:g}){note}")
 
 
 def add_spin_time(parser: argparse.ArgumentParser) -> None:

@@ -39,9 +39,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     p = verbs.add_parser("type", help="type of an action")
     p.add_argument("action_name")
-    p.add_argument("--timeout", type=_graph.non_negative_number,
-                   default=_graph.DEFAULT_TIMEOUT,
-                   help=f"seconds to wait for the action (default {_graph.DEFAULT_TIMEOUT:g})")
+    _graph.add_timeout(p, "for the action")
     p.set_defaults(func=_type)
 
     p = verbs.add_parser("info", help="servers and clients of an action")
@@ -57,11 +55,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("goal", nargs="?", default="{}",
                    help="goal fields in YAML, e.g. \"{order: 5}\" (default: all defaults)")
     p.add_argument("-f", "--feedback", action="store_true", help="print the feedback")
-    p.add_argument("--timeout", type=_graph.non_negative_number,
-                   default=_graph.DEFAULT_TIMEOUT,
-                   help="seconds to wait for the action server and for the goal's acceptance "
-                        f"(default {_graph.DEFAULT_TIMEOUT:g}); the result is awaited without "
-                        "limit (Ctrl-C stops waiting)")
+    _graph.add_timeout(p, "for the action server and for the goal's acceptance",
+                       "; the result is awaited without limit (Ctrl-C stops waiting)")
     p.set_defaults(func=_send_goal)
 
 

@@ -25,9 +25,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("node_name", help="e.g. /talker or /nao/walker")
     p.add_argument("--include-hidden", action="store_true",
                    help="also show hidden topics and services")
-    p.add_argument("--timeout", type=_graph.non_negative_number,
-                   default=_graph.DEFAULT_TIMEOUT,
-                   help=f"seconds to wait for the node (default {_graph.DEFAULT_TIMEOUT:g})")
+    _graph.add_timeout(p, "for the node")
     p.set_defaults(func=_info)
 
 

@@ -77,10 +77,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _add_timeout(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--timeout", type=_graph.non_negative_number,
-                   default=_graph.DEFAULT_TIMEOUT,
-                        help="seconds to wait for the node's parameter services "
-                             f"(default {_graph.DEFAULT_TIMEOUT:g})")
+    _graph.add_timeout(parser, "for the node's parameter services")
 
 
 # ---------------------------------------------------------------------------- values

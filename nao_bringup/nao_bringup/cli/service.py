@@ -34,9 +34,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     p = verbs.add_parser("type", help="type of a service")
     p.add_argument("service_name")
-    p.add_argument("--timeout", type=_graph.non_negative_number,
-                   default=_graph.DEFAULT_TIMEOUT,
-                   help=f"seconds to wait for the service (default {_graph.DEFAULT_TIMEOUT:g})")
+    _graph.add_timeout(p, "for the service")
     p.set_defaults(func=_type)
 
     p = verbs.add_parser("find", help="services of a given type")
@@ -51,10 +49,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("service_type", help="type, e.g. std_srvs/srv/SetBool")
     p.add_argument("values", nargs="?", default="{}",
                    help="request fields in YAML, e.g. \"{data: true}\" (default: all defaults)")
-    p.add_argument("--timeout", type=_graph.non_negative_number,
-                   default=_graph.DEFAULT_TIMEOUT,
-                   help="seconds to wait for the service, and then for its response "
-                        f"(default {_graph.DEFAULT_TIMEOUT:g})")
+    _graph.add_timeout(p, "for the service, and then for its response")
     p.set_defaults(func=_call)
 
 

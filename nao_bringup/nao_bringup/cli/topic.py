@@ -49,13 +49,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("topic_name")
     p.add_argument("-v", "--verbose", action="store_true",
                    help="also list every endpoint with its node and QoS")
-    _add_timeout(p, "for the topic to appear")
+    _graph.add_timeout(p, "for the topic to appear")
     _graph.add_spin_time(p)
     p.set_defaults(func=_info)
 
     p = verbs.add_parser("type", help="type of a topic")
     p.add_argument("topic_name")
-    _add_timeout(p, "for the topic to appear")
+    _graph.add_timeout(p, "for the topic to appear")
     p.set_defaults(func=_type)
 
     p = verbs.add_parser("find", help="topics of a given type")
@@ -74,7 +74,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--timeout", type=_graph.non_negative_number, default=None,
                    help="seconds to wait for the topic (default 5) and, if given, for the "
                         "first message; error when none arrives")
-    p.add_argument("-l", "--truncate-length", type=_non_negative_int,
+    p.add_argument("-l", "--truncate-length", type=_graph.non_negative_int,
                    default=DEFAULT_TRUNCATE_LENGTH,
                    help=f"cut longer strings and arrays (default {DEFAULT_TRUNCATE_LENGTH})")
     p.add_argument("-f", "--full-length", action="store_true", help="never cut")
@@ -127,17 +127,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_bw)
 
 
-def _add_timeout(parser: argparse.ArgumentParser, what: str) -> None:
-    parser.add_argument("--timeout", type=_graph.non_negative_number,
-                   default=_graph.DEFAULT_TIMEOUT,
-                        help=f"seconds to wait {what} (default {_graph.DEFAULT_TIMEOUT:g})")
-
-
 def _add_bounds(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--timeout", type=_graph.non_negative_number,
-                   default=_graph.DEFAULT_TIMEOUT,
-                        help="seconds to wait for the topic to appear, then for its first "
-                             f"message (default {_graph.DEFAULT_TIMEOUT:g})")
+    _graph.add_timeout(parser, "for the topic to appear, then for its first message")
     parser.add_argument("-n", "--count", type=int, default=None, metavar="N",
                         help="exit after N measurements (one report a second; the reports "
                              "without one, before the topic's second message, do not count)")
@@ -233,13 +224,6 @@ def _endpoint_text(info: Any) -> str:
         "QoS profile:",
         _graph.describe_qos(info.qos_profile),
     ])
-
-
-def _non_negative_int(text: str) -> int:
-    value = int(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text}")
-    return value
 
 
 def _info(args: argparse.Namespace) -> int:
