@@ -258,19 +258,21 @@ class WalkController:
         self._waited = {}
         return ""
 
-    def set_velocity(self, command: VelocityCommand | None, now: float) -> None:
-        """Walk with a body velocity (None or zero: stop after closing the feet)."""
+    def set_velocity(self, command: VelocityCommand | None, now: float) -> str:
+        """Walk with a body velocity (None or zero: stop after closing the feet). Returns why
+        a command was not taken ("" when it was, or when there is nothing to do)."""
         if not self.started or self.fallen:
-            return
+            return ""
         if command is not None and command.is_zero():
             command = None
         if command is None:
             if self.velocity is not None:
                 self.velocity = None
                 self._finish_velocity_walk(now)
-            return
+            return ""
         if self.velocity is None and now < self.schedule.end_time:
-            return  # a footstep plan is running
+            return ("a footstep plan runs, or the walk is stopping (its last steps close the "
+                    "feet)")
         changed = self.velocity is None or command != self.velocity
         self.velocity = command
         if changed:
@@ -285,6 +287,7 @@ class WalkController:
                 keep = 0
             self.schedule.truncate(keep)
             self._extend_velocity_walk(now)
+        return ""
 
     def request_stop(self, now: float) -> int:
         """Stop after the steps already begun (their transfer started). Returns how many

@@ -188,14 +188,11 @@ class WalkingNode(Node):
         if self._goal is not None:
             self._warn("cmd_vel_busy", "ignoring /cmd_vel while a footstep plan runs")
             return
-        c = self.controller
-        if (c.velocity is None and not command.is_zero()
-                and self.now < c.schedule.end_time):  # the controller would drop it silently
-            self._warn("cmd_vel_stopping", "ignoring /cmd_vel until the walk has stopped "
-                       "(its last steps close the feet)")
+        refused = self.controller.set_velocity(command, self.now)
+        if refused:  # it was dropped silently
+            self._warn("cmd_vel_stopping", f"ignoring /cmd_vel: {refused}")
             return
         self._last_cmd_vel = self.now
-        self.controller.set_velocity(command, self.now)
 
     def _check_cmd_vel_timeout(self, now: float) -> None:
         if self._last_cmd_vel is not None and self.controller.velocity is not None and (

@@ -95,14 +95,17 @@ def test_stop_request_keeps_only_the_begun_steps():
 
 def test_velocity_walk_starts_and_stops_with_closed_feet():
     c = fresh()
-    c.set_velocity(VelocityCommand(0.1), 0.0)
+    assert c.set_velocity(VelocityCommand(0.1), 0.0) == ""
     assert len(c.schedule.steps) == c.params.velocity.steps_ahead
     for k in range(1, 150):
         c.tick(sensors(0.01 * k))
-    c.set_velocity(VelocityCommand(), 1.5)
+    assert c.set_velocity(VelocityCommand(), 1.5) == ""
     left, right = c.schedule.end_feet
     dx, dy, dyaw = right.relative(left)
     assert abs(dx) < 0.01 and dy == pytest.approx(0.1, abs=0.01)
+    # while the closing steps run, a new command is refused with the reason
+    assert "stopping" in c.set_velocity(VelocityCommand(0.1), 1.51)
+    assert c.velocity is None
 
 
 def test_fall_detection_goes_limp_and_refuses_plans():
