@@ -13,10 +13,10 @@ import math
 
 import numpy as np
 from nav_msgs.msg import Odometry
-from rclpy.action import ActionClient
 
 from nao_bringup.orchestrator import load_system
 from nao_bringup.system_file import resolve_system_path
+from nao_common.action_client import ActionClient
 from nao_msgs.action import ExecuteFootsteps
 from nao_msgs.msg import SimStatus, WalkingState
 from nao_msgs.srv import PlanFootsteps

@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 import yaml
 from nav_msgs.msg import Odometry
-from rclpy.action import ActionClient
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from nao_bringup.orchestrator import load_system
+from nao_common.action_client import ActionClient
 from nao_msgs.action import ExecuteFootsteps
 from nao_msgs.msg import FootstepPlan, SimStatus, WalkingState
 from nao_walking.conversions import footstep_to_msg

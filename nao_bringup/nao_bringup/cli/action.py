@@ -134,7 +134,7 @@ def _send_goal(args: argparse.Namespace) -> int:
         raise cli_error(f"failed to populate goal: {error}") from None
 
     def body(session: CliSession) -> int:
-        from rclpy.action import ActionClient
+        from nao_common.action_client import ActionClient
 
         name = session.resolve_service(args.action_name)
         client = ActionClient(session.node, action_type, name)

@@ -21,7 +21,6 @@ from pathlib import Path
 
 import rclpy
 from nav_msgs.msg import Odometry
-from rclpy.action import ActionClient
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
@@ -56,6 +55,7 @@ from nao_bringup.mission_file import (
 from nao_bringup.mission_goto import PlanningInfo
 from nao_bringup.orchestrator.system import OrchestratorError, System
 from nao_bringup.system_file import NodeSpec, SystemSpec, load_system_file
+from nao_common.action_client import ActionClient
 from nao_common.tf_tree import TransformTree, matrix, planar_pose
 from nao_msgs.action import ExecuteFootsteps
 from nao_msgs.msg import FootstepPlan, SimStatus, WalkingState
