@@ -1,7 +1,9 @@
 """A minimal transform tree from /tf and /tf_static messages (tf2 is not available).
 
-Keeps the latest transform of every child frame (time is ignored: the planner needs the feet
-now) and composes chains between any two connected frames. Transforms are 4x4 homogeneous
+Keeps the latest transform of every child frame, with its stamp (None for /tf_static: valid
+at all times), and composes chains between any two connected frames; no interpolation in
+time (the planner needs the feet now, and checks with :meth:`TransformTree.lookup_stamped`
+that the transforms it used are recent). Transforms are 4x4 homogeneous
 matrices; ``T_a_b`` maps points in frame b into frame a.
 """
 
@@ -37,30 +39,51 @@ class TransformTree:
     """Latest parent -> child transforms; lookups compose the chain through the tree."""
 
     def __init__(self) -> None:
-        self._parent: dict[str, tuple[str, np.ndarray]] = {}
+        self._parent: dict[str, tuple[str, np.ndarray, float | None]] = {}
 
-    def set(self, parent: str, child: str, t_parent_child: np.ndarray) -> None:
-        self._parent[child.lstrip("/")] = (parent.lstrip("/"), t_parent_child)
+    def set(self, parent: str, child: str, t_parent_child: np.ndarray,
+            stamp: float | None = None) -> None:
+        """Set T_parent_child; ``stamp`` [s] of a /tf transform, None for a static one."""
+        self._parent[child.lstrip("/")] = (parent.lstrip("/"), t_parent_child, stamp)
 
-    def _to_root(self, frame: str) -> tuple[list[str], np.ndarray]:
-        """Frames from ``frame`` up to its root and T_root_frame."""
-        chain, t = [frame], np.eye(4)
+    def _to_root(self, frame: str) -> tuple[list[str], list[np.ndarray], list[float | None]]:
+        """Frames from ``frame`` up to its root, and the transform and stamp of each edge
+        (T_parent_child, child first)."""
+        chain, transforms, stamps = [frame], [], []
         while chain[-1] in self._parent and len(chain) <= len(self._parent) + 1:
-            parent, t_pc = self._parent[chain[-1]]
-            t = t_pc @ t
+            parent, t_pc, stamp = self._parent[chain[-1]]
+            transforms.append(t_pc)
+            stamps.append(stamp)
             chain.append(parent)
-        return chain, t
+        return chain, transforms, stamps
 
     def lookup(self, target: str, source: str) -> np.ndarray:
         """T_target_source; raises LookupError if the frames are not connected."""
+        return self.lookup_stamped(target, source)[0]
+
+    def lookup_stamped(self, target: str, source: str) -> tuple[np.ndarray, list[float]]:
+        """T_target_source and the stamps [s] of the /tf transforms on the chain between the
+        two frames (edges above their common ancestor are not used; static ones have none).
+        Raises LookupError if the frames are not connected."""
         target, source = target.lstrip("/"), source.lstrip("/")
-        chain_t, t_root_target = self._to_root(target)
-        chain_s, t_root_source = self._to_root(source)
+        chain_t, edges_t, stamps_t = self._to_root(target)
+        chain_s, edges_s, stamps_s = self._to_root(source)
         if chain_t[-1] != chain_s[-1]:
-            known = ", ".join(sorted(set(self._parent) | {p for p, _ in self._parent.values()}))
+            known = ", ".join(sorted(set(self._parent) | {p for p, _, _ in self._parent.values()}))
             raise LookupError(f"no transform chain from '{source}' to '{target}' "
                               f"(known frames: {known or 'none'})")
-        return np.linalg.inv(t_root_target) @ t_root_source
+        common = 0  # edges shared by both chains, counted from the root
+        while (common < min(len(edges_t), len(edges_s))
+               and chain_t[-2 - common] == chain_s[-2 - common]):
+            common += 1
+        t_ancestor_target, t_ancestor_source = np.eye(4), np.eye(4)
+        for t_pc in reversed(edges_t[:len(edges_t) - common]):
+            t_ancestor_target = t_ancestor_target @ t_pc
+        for t_pc in reversed(edges_s[:len(edges_s) - common]):
+            t_ancestor_source = t_ancestor_source @ t_pc
+        used = stamps_t[:len(stamps_t) - common] + stamps_s[:len(stamps_s) - common]
+        return (np.linalg.inv(t_ancestor_target) @ t_ancestor_source,
+                [s for s in used if s is not None])
 
 
 def quaternion_from_rpy(roll: float, pitch: float, yaw: float

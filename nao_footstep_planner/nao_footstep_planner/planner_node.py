@@ -3,7 +3,8 @@
 - Service ``/plan_footsteps`` (nao_msgs/PlanFootsteps): plans from the request's soles, or from
   the current ``l_sole``/``r_sole`` of ``/tf`` + ``/tf_static`` (``use_current_feet``), to the
   goal (feet centre). Bad requests (NaN, unknown planner, no map yet, start or goal off the map
-  or in collision, no path, missing transforms) get ``success: false`` and the reason.
+  or in collision, no path, missing transforms, or /tf transforms more than
+  ``transform_tolerance`` from now) get ``success: false`` and the reason.
 - Publishes every plan on ``/footstep_plan`` (reliable, transient local, depth 1) and its feet
   (optionally the expanded states) on ``~/markers``.
 - Subscribes ``/map`` (nav_msgs/OccupancyGrid) and ``/height_map`` (nao_msgs/HeightMap),
@@ -13,11 +14,14 @@ Parameters: the dotted names of ``nao_footstep_planner.params.PlannerParams`` (b
 the aborting A* local planner is a library API, :class:`~nao_footstep_planner.local_planner.
 LocalPlanner`, that no service of this node runs) plus ``publish_expanded`` (bool: also publish
 the expanded states; such requests run in the Python search core, 5-10 times slower than the
-compiled one) and ``warm_up`` (bool: build every step table at start-up).
+compiled one), ``warm_up`` (bool: build every step table at start-up) and
+``transform_tolerance`` (s, 1.0: how far from the node's clock the stamp of a /tf transform on
+the way to the current feet may be; nav2's name). All are read once, at start: read-only.
 """
 
 from __future__ import annotations
 
+import math
 import sys
 
 import rclpy
@@ -50,8 +54,16 @@ class PlannerNode(Node):
         defaults = {name: value for name, value in to_flat(PlannerParams()).items()
                     if not name.startswith("local.")}  # no service runs the local planner
         flat = declare_flat(self, defaults)
-        self.publish_expanded = self.declare_parameter("publish_expanded", False).value
-        warm_up = self.declare_parameter("warm_up", True).value
+        node_params = declare_flat(self, {"publish_expanded": False, "warm_up": True,
+                                          "transform_tolerance": 1.0})
+        self.publish_expanded = node_params["publish_expanded"]
+        warm_up = node_params["warm_up"]
+        tolerance = node_params["transform_tolerance"]  # [s], as nav2's
+        if (isinstance(tolerance, bool) or not isinstance(tolerance, (int, float))
+                or not (math.isfinite(tolerance) and tolerance > 0)):
+            raise ValueError(f"transform_tolerance must be a positive number of seconds, not "
+                             f"{tolerance!r}")
+        self.transform_tolerance = float(tolerance)
         params = from_flat(PlannerParams, flat)
         self.planner = FootstepPlanner(params)
         if warm_up:
@@ -61,7 +73,7 @@ class PlannerNode(Node):
         self.create_subscription(OccupancyGrid, "/map", self.on_map, LATCHED)
         self.create_subscription(HeightMap, "/height_map", self.on_height_map, LATCHED)
         self.create_subscription(TFMessage, "/tf", self.on_tf, TF_QOS)
-        self.create_subscription(TFMessage, "/tf_static", self.on_tf, TF_STATIC_QOS)
+        self.create_subscription(TFMessage, "/tf_static", self.on_tf_static, TF_STATIC_QOS)
         self.pub_plan = self.create_publisher(FootstepPlan, "/footstep_plan", LATCHED)
         self.pub_markers = self.create_publisher(MarkerArray, "~/markers", 10)
         self.create_service(PlanFootsteps, "/plan_footsteps", self.on_plan)
@@ -89,14 +101,36 @@ class PlannerNode(Node):
         self.get_logger().info(f"{kind} map {cols}x{rows} at {source.resolution} m in "
                                f"'{self.map_frames[kind]}'")
 
-    def on_tf(self, msg: TFMessage) -> None:
+    def on_tf(self, msg: TFMessage, static: bool = False) -> None:
         for t in msg.transforms:
             tr, q = t.transform.translation, t.transform.rotation
+            stamp = None if static else t.header.stamp.sec + t.header.stamp.nanosec * 1e-9
             try:
                 self.tf.set(t.header.frame_id, t.child_frame_id,
-                            matrix((tr.x, tr.y, tr.z), (q.x, q.y, q.z, q.w)))
+                            matrix((tr.x, tr.y, tr.z), (q.x, q.y, q.z, q.w)), stamp)
             except ValueError:
                 continue
+
+    def on_tf_static(self, msg: TFMessage) -> None:
+        self.on_tf(msg, static=True)
+
+    def current_feet(self, frame: str) -> list[tuple[float, float, float]]:
+        """(x, y, yaw) of l_sole and r_sole in ``frame`` from /tf and /tf_static; raises
+        LookupError when a chain is missing, or when a /tf transform on it is more than
+        ``transform_tolerance`` [s] away from now (stale, or from before a clock reset)."""
+        now = self.get_clock().now().nanoseconds * 1e-9
+        feet = []
+        for name in ("l_sole", "r_sole"):
+            t, stamps = self.tf.lookup_stamped(frame, name)
+            worst = max(stamps, key=lambda s: abs(now - s), default=now)
+            if abs(now - worst) > self.transform_tolerance:
+                raise LookupError(
+                    f"the transform from '{name}' to '{frame}' is stamped {worst:.3f} s, "
+                    f"{now - worst:.3f} s from now ({now:.3f} s): beyond transform_tolerance "
+                    f"{self.transform_tolerance:g} s (is its publisher running, on this "
+                    f"clock?)")
+            feet.append(planar_pose(t)[:3])
+        return feet
 
     # --- service ------------------------------------------------------------------------------
     def on_plan(self, request: PlanFootsteps.Request,
@@ -140,8 +174,7 @@ class PlannerNode(Node):
         frame = map_frame  # plans and markers: tf2 refuses frame ids with a leading '/'
         if request.use_current_feet:
             try:
-                feet = [planar_pose(self.tf.lookup(frame, name))[:3]
-                        for name in ("l_sole", "r_sole")]
+                feet = self.current_feet(frame)
             except LookupError as error:
                 return PlanResult(False, f"use_current_feet: {error}"), frame
         else:

@@ -1,6 +1,6 @@
 """The map server and the footstep planner as processes (orchestrator API), driven over DDS:
 plans in the office map, bad requests answered with reasons while the node keeps serving, and
-planning from the current feet on /tf_static."""
+planning from the current feet on /tf_static and /tf (stale /tf refused)."""
 
 from __future__ import annotations
 
@@ -145,3 +145,28 @@ def test_plan_from_the_current_feet_on_tf(ros_node, tmp_path):
         assert response.success, response.message
         start = response.plan.start_left.pose.position
         assert (start.x, start.y) == pytest.approx((1.0, 3.05), abs=1e-9)
+        # /tf (not static) replaces the soles: used while its stamps are within
+        # transform_tolerance (1 s) of the planner's clock (here the wall clock), refused after
+        tf = ros_node.create_publisher(TFMessage, "/tf", 10)
+        assert wait_until(lambda: tf.get_subscription_count() > 0, 10.0)
+        for age, expected in ((30.0, None), (0.0, (1.1, 3.05))):
+            stamp = ros_node.get_clock().now().nanoseconds * 1e-9 - age
+            for t in transforms[1:]:
+                t.transform.translation.x = 0.6
+                t.header.stamp.sec = int(stamp)
+                t.header.stamp.nanosec = int((stamp % 1.0) * 1e9)
+            tf.publish(TFMessage(transforms=transforms[1:]))
+            answers = []  # the message and the request travel apart: ask until it is in
+
+            def answered(expected=expected, answers=answers) -> bool:
+                answers.append(call(ros_node, client,
+                                    request(goal=(2.5, 3.0, 0.0), use_current_feet=True)))
+                if expected is None:
+                    return "transform_tolerance" in answers[-1].message
+                start = answers[-1].plan.start_left.pose.position
+                return answers[-1].success and (start.x, start.y) == pytest.approx(expected)
+
+            assert wait_until(answered, 10.0), answers[-1].message
+            if expected is None:
+                assert not answers[-1].success
+                assert "from 'l_sole' to 'map'" in answers[-1].message, answers[-1].message

@@ -46,7 +46,8 @@ nodes:
 
   - name: footstep_planner
     module: nao_footstep_planner.planner_node
-    use_sim_time: false
+    # sim time, as the /tf it reads the current feet from: a transform more than
+    # transform_tolerance (1 s) from the planner's clock is refused as stale
     parameters:
       # The planner's defaults are steps the walking node executes (inward turn 0.15 rad,
       # 1 cm between the soles) and keep 0.1 m free around each sole for the body.

@@ -31,6 +31,23 @@ def test_transform_tree_composes_chains():
         tree.lookup("map", "r_sole")
 
 
+def test_lookup_stamped_gives_the_stamps_of_the_edges_between_the_frames():
+    tree = TransformTree()
+    tree.set("map", "odom", matrix((1.0, 0.0, 0.0), (0, 0, 0, 1)), stamp=5.0)
+    tree.set("odom", "base_link", matrix((0.5, 0.2, 0.3), (0, 0, 0.6, 0.8)), stamp=7.0)
+    tree.set("base_link", "l_sole", matrix((0.0, 0.05, -0.3), (0, 0, 0, 1)))  # static
+    tree.set("base_link", "r_sole", matrix((0.0, -0.05, -0.3), (0, 0, 0, 1)), stamp=9.0)
+    t, stamps = tree.lookup_stamped("map", "l_sole")
+    assert np.allclose(t, tree.lookup("map", "l_sole")) and sorted(stamps) == [5.0, 7.0]
+    t, stamps = tree.lookup_stamped("l_sole", "r_sole")  # via base_link only
+    assert np.allclose(t[:3, 3], (0.0, -0.1, 0.0)) and stamps == [9.0]
+    t, stamps = tree.lookup_stamped("odom", "r_sole")
+    assert np.allclose(t, np.linalg.inv(tree.lookup("map", "odom")) @ tree.lookup("map", "r_sole"))
+    assert sorted(stamps) == [7.0, 9.0]
+    t, stamps = tree.lookup_stamped("r_sole", "r_sole")
+    assert np.allclose(t, np.eye(4)) and stamps == []
+
+
 def test_quaternion_from_rpy_matches_the_rotation_matrix():
     from scipy.spatial.transform import Rotation
 
