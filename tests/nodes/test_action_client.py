@@ -3,10 +3,11 @@ while an executor spins the client in another thread gets its answer, even when 
 response arrives before ``send_goal_async`` has recorded the request (ros2/rclpy#1123).
 
 The window between sending a request and recording it is microseconds wide, so the test
-widens it: the client's rcl handle is wrapped so that sending a goal or result request
-returns 0.3 s late. The server answers within milliseconds, inside that window. rclpy's own
-``ActionClient`` drops the answer in this situation (asserted too, so that the test shows
-the hazard is real with the installed rclpy); the locked one does not."""
+makes the race happen every time: the client's rcl handle is wrapped so that sending a goal,
+result or cancel request returns only after the executor thread has taken the response, and
+0.3 s later. rclpy's own ``ActionClient`` drops the answer in this situation (asserted too,
+so that the test shows the hazard is real with the installed rclpy); the locked one does
+not."""
 
 from __future__ import annotations
 
@@ -28,11 +29,15 @@ DELAY = 0.3  # s by which a sent request is recorded late
 
 
 class LateRecording:
-    """Forwards to an rclpy action client handle; sending a goal or result request returns
-    ``DELAY`` s after the request went out."""
+    """Forwards to an rclpy action client handle; sending a goal, result or cancel request
+    returns only after the executor thread has taken its response, and ``DELAY`` s more (in
+    which it runs ``execute`` on it, unless a lock holds it back)."""
+
+    KINDS = ("goal", "result", "cancel")
 
     def __init__(self, handle) -> None:
         self._handle = handle
+        self.taken = {kind: threading.Event() for kind in self.KINDS}
 
     def __getattr__(self, name):
         return getattr(self._handle, name)
@@ -43,15 +48,36 @@ class LateRecording:
     def __exit__(self, *exc):
         return self._handle.__exit__(*exc)
 
-    def send_goal_request(self, request):
-        sequence = self._handle.send_goal_request(request)
+    def _send(self, kind: str, request) -> int:
+        self.taken[kind].clear()
+        sequence = getattr(self._handle, f"send_{kind}_request")(request)
+        self.taken[kind].wait(timeout=10.0)
         time.sleep(DELAY)
         return sequence
 
+    def _take(self, kind: str, response_type):
+        taken = getattr(self._handle, f"take_{kind}_response")(response_type)
+        if taken[0] is not None:  # (None, None) when there was nothing to take
+            self.taken[kind].set()
+        return taken
+
+    def send_goal_request(self, request):
+        return self._send("goal", request)
+
     def send_result_request(self, request):
-        sequence = self._handle.send_result_request(request)
-        time.sleep(DELAY)
-        return sequence
+        return self._send("result", request)
+
+    def send_cancel_request(self, request):
+        return self._send("cancel", request)
+
+    def take_goal_response(self, response_type):
+        return self._take("goal", response_type)
+
+    def take_result_response(self, response_type):
+        return self._take("result", response_type)
+
+    def take_cancel_response(self, response_type):
+        return self._take("cancel", response_type)
 
 
 def _execute(goal_handle):
@@ -129,14 +155,6 @@ def test_locked_action_client_gets_early_goal_and_result_responses(spun):
 
 def test_locked_action_client_gets_an_early_cancel_response(spun):
     client = _late_client(spun, ActionClient)
-    handle = client._client_handle
-
-    def late_cancel(request):
-        sequence = handle._handle.send_cancel_request(request)
-        time.sleep(DELAY)
-        return sequence
-
-    handle.send_cancel_request = late_cancel
     try:
         sent = client.send_goal_async(ExecuteFootsteps.Goal())
         assert _wait(sent, 5.0)
