@@ -4,8 +4,9 @@ One publisher run (helpers/bag_publisher.py: /tf_static latched + three streamed
 nao_msgs/sensor_msgs types, at least 1051 messages, their exact bytes kept) is recorded by three
 recorders at once: A names the topics and is stopped with SIGINT, B records ``-a`` and is
 stopped with SIGTERM, C records ``-a`` with small chunks and is SIGKILLed in the middle of
-the second publishing phase. The bags are checked with rosbags (not our reader), then A is
-played into raw listeners (helpers/bag_listener.py).
+the second publishing phase (D, which starts late, is stopped with SIGHUP). The bags are
+checked with rosbags (not our reader), then A is played into raw listeners
+(helpers/bag_listener.py).
 """
 
 from __future__ import annotations
@@ -129,7 +130,7 @@ def recording(tmp_path_factory):
         codes = {"A": recorders["A"].stop(signal.SIGINT),
                  "B": recorders["B"].stop(signal.SIGTERM),
                  "C": recorders["C"].stop(),
-                 "D": recorders["D"].stop(signal.SIGINT),
+                 "D": recorders["D"].stop(signal.SIGHUP),  # a closed terminal
                  "E": recorders["E"].stop()}
     finally:
         for proc in (*recorders.values(), publisher):

@@ -99,10 +99,15 @@ class PlayerNode(Node):
         return False
 
     def wait_for_acks(self, timeout: float) -> None:
-        """Give reliable subscribers up to ``timeout`` s to acknowledge the last messages."""
+        """Give reliable subscribers up to ``timeout`` s in all to acknowledge the last
+        messages (one deadline shared by the topics)."""
+        deadline = time.monotonic() + timeout
         for publisher in self.publishers_by_topic.values():
+            left = deadline - time.monotonic()
+            if left <= 0:
+                break
             if publisher.qos_profile.reliability == ReliabilityPolicy.RELIABLE:
-                publisher.wait_for_all_acked(Duration(nanoseconds=int(timeout * 1e9)))
+                publisher.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
 
     def publish_clock(self, bag_ns: int) -> None:
         sec, nanosec = divmod(bag_ns, 1_000_000_000)

@@ -55,7 +55,10 @@ def open_bag(path: str | Path) -> Iterator[Reader]:
         detail = _first_line(error)
         if not isinstance(error, (ReaderError, OSError)):
             detail = f"{type(error).__name__} {detail}".strip()
-        raise BagError(f"cannot read bag '{path}': {detail}") from None
+        hint = ""
+        if path.is_dir() and not isinstance(error, OSError):  # a damaged file or metadata.yaml
+            hint = f"; `nao bag reindex {path}` rewrites it from the readable records"
+        raise BagError(f"cannot read bag '{path}': {detail}{hint}") from None
     try:
         yield reader
     finally:

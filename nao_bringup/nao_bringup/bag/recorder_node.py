@@ -181,9 +181,10 @@ DRAIN_TIME = 0.2  # s of wall time spent taking what DDS already delivered, afte
 
 
 def run_recorder(options: RecordOptions) -> int:
-    """Record until SIGINT/SIGTERM or ``max_duration``; always leaves a complete bag.
+    """Record until SIGINT/SIGTERM/SIGHUP or ``max_duration``; always leaves a complete bag.
 
-    The recorder handles SIGINT and SIGTERM itself (rclpy's handlers are off): they only set a
+    The recorder handles SIGINT, SIGTERM and SIGHUP (its terminal closed, an ssh session
+    dropped) itself (rclpy's handlers are off): they only set a
     flag that the spin loop checks between messages. With rclpy's handlers, the signal's
     ``KeyboardInterrupt`` could land inside a write, leaving a half-written record that the
     closing chunk then sealed with a valid CRC (an unreadable bag that ``bag info`` called
@@ -192,7 +193,7 @@ def run_recorder(options: RecordOptions) -> int:
     writer = BagWriter(options.output, chunk_size=options.chunk_size,
                        flush_interval=options.flush_interval)
     stop = threading.Event()
-    handled = (signal.SIGINT, signal.SIGTERM)
+    handled = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)  # SIGHUP: a closed terminal
     previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in handled}
     rclpy.init(args=[sys.argv[0] if sys.argv else "nao"],
                signal_handler_options=SignalHandlerOptions.NO)

@@ -3,16 +3,20 @@
 A recorder killed with SIGKILL leaves ``<name>_0.mcap`` without summary, footer or the
 ``rosbag2`` record, possibly ending in a half-written record, and no ``metadata.yaml``.
 :func:`scan_mcap` reads the records sequentially with ``mcap``'s ``StreamReader`` (chunks
-unpacked and CRC-checked one by one) and stops at the first record that is truncated or
-corrupt: every message of the complete chunks before it is kept, the rest is lost.
+unpacked and CRC-checked one by one). A chunk whose record is whole but whose content is
+corrupt (a failed CRC, a zstd error) is skipped and the scan goes on after it; it stops at the
+first record that is truncated or whose framing is corrupt: every message of the good chunks
+before it is kept, the rest is lost.
 
 :func:`reindex` then, for each ``.mcap`` of the directory:
 
-* complete file (it has a footer): kept as is;
-* incomplete file: renamed to ``<file>.orig``, rewritten as a complete MCAP from the
-  recovered schemas, channels (topic, type, QoS, type hash) and messages with
-  :class:`~nao_bringup.bag.writer.BagWriter`, and the ``.orig`` deleted (kept with
-  ``keep_original``; an ``.orig`` left by an interrupted run is used as the source);
+* complete file (it has a footer) in which every chunk was read: kept as is;
+* otherwise: renamed to ``<file>.orig`` and rewritten as a complete MCAP from the recovered
+  schemas, channels (topic, type, QoS, type hash) and messages with
+  :class:`~nao_bringup.bag.writer.BagWriter`. The ``.orig`` is deleted only when nothing but
+  the file's end was missing (no skipped chunk, no unread bytes: a recorder that died between
+  two records); whenever data was dropped it is kept, as with ``keep_original``, and the
+  report says so. An ``.orig`` left by an interrupted run is used as the source;
 
 and writes ``metadata.yaml`` for all files, like ``ros2 bag reindex``.
 """
@@ -47,8 +51,15 @@ class ScanResult:
     channels: dict[int, Channel] = field(default_factory=dict)
     stats: FileStats = field(default_factory=lambda: FileStats(""))
     chunks: int = 0
+    skipped_chunks: list[str] = field(default_factory=list)  # why each corrupt chunk was skipped
     complete: bool = False  # footer reached: the file is a valid, closed MCAP
-    error: str = ""  # why the scan stopped early ('' if complete)
+    error: str = ""  # why the scan stopped early ('' if it read the whole file)
+    unread_bytes: int = 0  # bytes after the last record that could be read
+
+    @property
+    def lost_data(self) -> bool:
+        """Whether records of the file could not be recovered (beyond a missing summary)."""
+        return bool(self.skipped_chunks) or self.unread_bytes > 0
 
 
 def _records(path: Path, result: ScanResult) -> Iterator[Schema | Channel | Message]:
@@ -64,7 +75,13 @@ def _records(path: Path, result: ScanResult) -> Iterator[Schema | Channel | Mess
                     result.profile = record.profile
                 elif isinstance(record, Chunk):
                     # Unpack (and CRC-check) before yielding anything of it: a chunk counts whole.
-                    inner = breakup_chunk(record, validate_crc=True)
+                    try:
+                        inner = breakup_chunk(record, validate_crc=True)
+                    except Exception as error:  # CRC, zstd, lz4, struct errors of its content
+                        result.skipped_chunks.append(
+                            f"chunk before byte {stream.tell()} ({_describe(error)})")
+                        good_end = stream.tell()
+                        continue
                     result.chunks += 1
                     yield from (r for r in inner if isinstance(r, (Schema, Channel, Message)))
                 elif isinstance(record, (Schema, Channel, Message)):
@@ -76,9 +93,14 @@ def _records(path: Path, result: ScanResult) -> Iterator[Schema | Channel | Mess
             if good_end == size:
                 result.error = "no summary/footer: the file ends after its last complete record"
             else:
-                detail = str(error) or type(error).__name__
+                result.unread_bytes = size - good_end
                 result.error = (f"{size - good_end} trailing bytes after byte {good_end} are "
-                                f"an incomplete record ({type(error).__name__}: {detail})")
+                                f"an incomplete record ({_describe(error)})")
+
+
+def _describe(error: Exception) -> str:
+    detail = str(error) or type(error).__name__
+    return f"{type(error).__name__}: {detail}"
 
 
 def scan_mcap(path: Path, on_message: Callable[[Channel, Message], None] | None = None
@@ -129,6 +151,8 @@ class FileReport:
     message_count: int
     chunks: int
     error: str  # where the scan of an incomplete file stopped
+    skipped_chunks: tuple[str, ...] = ()  # corrupt chunks left out of the rewrite
+    original_kept: str = ""  # the .orig left beside the file (data was dropped, or asked for)
 
 
 @dataclass
@@ -203,19 +227,23 @@ def reindex(directory: str | Path, *, keep_original: bool = False) -> ReindexRep
         if scan.profile != "ros2":
             reason = scan.error or f"profile '{scan.profile}'"
             raise BagError(f"'{source.name}' is not a ros2 MCAP file ({reason})")
-        rewritten = not (scan.complete and source == final)
+        rewritten = not (scan.complete and not scan.skipped_chunks and source == final)
+        kept = ""
         if rewritten:
             if source == final:
                 source = final.rename(final.with_name(final.name + ORIGINAL_SUFFIX))
             _rewrite(source, final, scan)
-            if not keep_original:
+            if keep_original or scan.lost_data:
+                kept = source.name
+            else:
                 source.unlink()
         for channel in sorted(scan.channels.values(), key=lambda c: c.id):
             topics.setdefault(channel.topic, topic_spec(channel, scan.schemas).metadata)
         scan.stats.path = final.name
         stats.append(scan.stats)
         reports.append(FileReport(final.name, not rewritten, rewritten,
-                                  scan.stats.message_count, scan.chunks, scan.error))
+                                  scan.stats.message_count, scan.chunks, scan.error,
+                                  tuple(scan.skipped_chunks), kept))
     distro = os.environ.get("ROS_DISTRO") or "jazzy"
     info = build_metadata(list(topics.values()), stats, ros_distro=distro)
     write_metadata_file(directory, info)

@@ -4,7 +4,9 @@ Named topics are recorded whatever they are. With ``-a`` every topic is, except 
 (a name component starting with ``_``, e.g. ``/_action/status``, unless
 ``--include-hidden-topics``) and :data:`NOISE_TOPICS` (``/rosout``, ``/parameter_events``,
 which every node, the recorder included, publishes; name them to record them). ``-e REGEX``
-adds topics whose full name matches; ``-x REGEX`` removes matching ones from ``-a``/``-e``.
+adds topics whose name contains a match; ``-x REGEX`` removes such ones from ``-a``/``-e``.
+Both search the name, as rosbag2's ``TopicFilter`` does (``std::regex_search``): ``-e tf``
+selects ``/tf`` and ``/tf_static``; anchor with ``^...$`` for a whole name.
 """
 
 from __future__ import annotations
@@ -44,9 +46,9 @@ class TopicSelection:
     def selects(self, name: str) -> bool:
         if name in self.topics:
             return True
-        if not (self.all_topics or (self.regex and self.regex.fullmatch(name))):
+        if not (self.all_topics or (self.regex and self.regex.search(name))):
             return False
-        if self.exclude and self.exclude.fullmatch(name):
+        if self.exclude and self.exclude.search(name):
             return False
         if name in NOISE_TOPICS:
             return False

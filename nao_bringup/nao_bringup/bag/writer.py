@@ -109,6 +109,7 @@ class BagWriter:
         # so that each closed chunk is also flushed to the OS at once.
         self._mcap = McapWriter(self._file, chunk_size=2**62, compression=compressions[compression])
         self._mcap.start(profile="ros2", library=_LIBRARY)
+        self._mcap.flush()  # the header on disk at once: a killed recorder's file is an MCAP
         self.chunk_size = chunk_size
         self.flush_interval = flush_interval
         self.ros_distro = ros_distro or os.environ.get("ROS_DISTRO") or "jazzy"

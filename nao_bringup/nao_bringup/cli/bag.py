@@ -75,7 +75,8 @@ def _add_record(subparsers) -> None:
     parser.add_argument("--topics", dest="topics_option", nargs="+", metavar="TOPIC",
                         help="topics to record (same as the positional form)")
     parser.add_argument("-a", "--all", action="store_true", help="record all topics")
-    parser.add_argument("-e", "--regex", help="record topics whose name matches REGEX")
+    parser.add_argument("-e", "--regex", help="record topics whose name contains a match "
+                        "of REGEX (searched, as rosbag2 does)")
     parser.add_argument("-x", "--exclude-regex", help="do not record topics matching REGEX "
                         "(with -a/-e)")
     parser.add_argument("--include-hidden-topics", action="store_true",
@@ -186,6 +187,10 @@ def _reindex(args: argparse.Namespace) -> int:
         else:
             print(f"{file.path}: recovered {file.message_count} messages from {file.chunks} "
                   f"complete chunks ({file.error or 'no footer'})")
+            for skipped in file.skipped_chunks:
+                print(f"{file.path}: skipped a corrupt {skipped}")
+            if file.original_kept:
+                print(f"{file.path}: the damaged file is kept as {file.original_kept}")
     print(f"Wrote {report.directory / 'metadata.yaml'}: {report.message_count} messages on "
           f"{len(report.metadata['topics_with_message_count'])} topics")
     return 0
@@ -195,12 +200,15 @@ def _add_reindex(subparsers) -> None:
     parser = subparsers.add_parser(
         "reindex", aliases=["recover"], help="repair a bag whose recorder was killed",
         description="Rebuild metadata.yaml and, for MCAP files without summary (recorder "
-                    "killed), rewrite them as complete files keeping every complete chunk.")
+                    "killed) or with corrupt chunks, rewrite them as complete files keeping "
+                    "every readable chunk; a damaged file whose data was dropped is kept as "
+                    "<file>.orig.")
     parser.add_argument("bag_path", help="bag directory")
     parser.add_argument("-s", "--storage", choices=["mcap"], default="mcap",
                         help="storage format (only mcap)")
     parser.add_argument("--keep-original", action="store_true",
-                        help="keep each damaged file as <file>.orig")
+                        help="keep each rewritten file as <file>.orig (always kept when "
+                             "data was dropped)")
     parser.set_defaults(func=_reindex)
 
 

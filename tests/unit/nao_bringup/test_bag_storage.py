@@ -385,14 +385,16 @@ def test_reader_errors(tmp_path, bag):
     shutil.copy(tmp_path / "metadata.yaml", bag / METADATA_FILE)
     with (bag / "bag_0.mcap").open("r+b") as f:
         f.truncate(os.path.getsize(bag / "bag_0.mcap") - 10)
-    with pytest.raises(BagError, match="cannot read bag"):
+    with pytest.raises(BagError, match="cannot read bag.*`nao bag reindex "):
         list(read_messages(bag))
 
 
 # -- recovery --------------------------------------------------------------------------------
 
-def killed_bag(directory: Path) -> tuple[list[tuple[str, int, bytes]], list[tuple[int, int]]]:
-    """Write like a recorder that is then killed: chunks on disk, no summary, no metadata.
+def killed_bag(directory: Path, close: bool = False
+               ) -> tuple[list[tuple[str, int, bytes]], list[tuple[int, int]]]:
+    """Write like a recorder that is then killed: chunks on disk, no summary, no metadata
+    (``close``: closed properly instead).
 
     Returns the messages and, per closed chunk, (file size after it, messages written).
     """
@@ -406,7 +408,10 @@ def killed_bag(directory: Path) -> tuple[list[tuple[str, int, bytes]], list[tupl
         writer.write(topic, t, data)
         if writer.chunks_written != chunks:
             flushes.append((writer.path.stat().st_size, n))
-    writer.abort()  # the messages of the chunk in progress are lost, like on SIGKILL
+    if close:
+        writer.close()
+    else:
+        writer.abort()  # the messages of the chunk in progress are lost, like on SIGKILL
     return messages, flushes
 
 
@@ -449,6 +454,27 @@ def test_reindex_after_truncation_keeps_a_prefix(tmp_path, cut):
     got = [(topic, t, data) for topic, _, t, data in read_messages(tmp_path / "k")]
     assert got == sorted(messages[: report.message_count], key=lambda m: m[1])
     assert mcap.with_name(mcap.name + ".orig").stat().st_size == size
+
+
+@pytest.mark.parametrize("close", [False, True])
+def test_reindex_skips_a_corrupt_chunk_and_keeps_the_original(tmp_path, close):
+    messages, flushes = killed_bag(tmp_path / "k", close=close)
+    mcap = tmp_path / "k" / "k_0.mcap"
+    (begin, before), (end, after) = flushes[2], flushes[3]  # the 4th chunk: bytes, messages
+    data = bytearray(mcap.read_bytes())
+    data[(begin + end) // 2] ^= 0xFF  # inside its compressed records
+    mcap.write_bytes(bytes(data))
+    with pytest.raises(BagError, match="reindex"):
+        list(read_messages(tmp_path / "k"))
+    report = reindex(tmp_path / "k")
+    file = report.files[0]
+    assert file.rewritten and len(file.skipped_chunks) == 1
+    assert file.original_kept == "k_0.mcap.orig"
+    assert mcap.with_name("k_0.mcap.orig").read_bytes() == bytes(data)
+    kept = messages[:before] + messages[after:(None if close else flushes[-1][1])]
+    got = [(topic, t, data) for topic, _, t, data in read_messages(tmp_path / "k")]
+    assert got == sorted(kept, key=lambda m: m[1])
+    assert report.message_count == len(kept)
 
 
 def test_reindex_of_closed_bag_without_metadata(tmp_path, bag):
@@ -512,6 +538,11 @@ def test_topic_selection():
     regex = TopicSelection.create(regex="/nao/.*", exclude_regex=".*/image")
     assert regex.selects("/nao/imu") and not regex.selects("/nao/image")
     assert not regex.selects("/tf")
+    searched = TopicSelection.create(regex="tf", exclude_regex="image")  # rosbag2: regex_search
+    assert searched.selects("/tf") and searched.selects("/tf_static")
+    assert not searched.selects("/joint_states")
+    assert not TopicSelection.create(regex="tf", exclude_regex="static").selects("/tf_static")
+    assert not TopicSelection.create(regex="^tf$").selects("/tf")
     assert TopicSelection.create().is_empty
 
 
