@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 5260000000
+    nanoseconds: 4940000000
   starting_time:
-    nanoseconds_since_epoch: 38030000000
-  message_count: 1468
+    nanoseconds_since_epoch: 6360000000
+  message_count: 1411
   topics_with_message_count:
     - topic_metadata:
         name: /clock
@@ -28,7 +28,7 @@ rosbag2_bagfile_information:
               nsec: 854775807
             avoid_ros_namespace_conventions: false
         type_description_hash: RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
-      message_count: 545
+      message_count: 495
     - topic_metadata:
         name: /joint_states
         type: sensor_msgs/msg/JointState
@@ -50,7 +50,7 @@ rosbag2_bagfile_information:
               nsec: 854775807
             avoid_ros_namespace_conventions: false
         type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-      message_count: 541
+      message_count: 496
     - topic_metadata:
         name: /robot_description
         type: std_msgs/msg/String
@@ -94,7 +94,7 @@ rosbag2_bagfile_information:
               nsec: 854775807
             avoid_ros_namespace_conventions: false
         type_description_hash: RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087
-      message_count: 380
+      message_count: 418
     - topic_metadata:
         name: /tf_static
         type: tf2_msgs/msg/TFMessage
@@ -124,9 +124,9 @@ rosbag2_bagfile_information:
   files:
     - path: stand_tf_0.mcap
       starting_time:
-        nanoseconds_since_epoch: 38030000000
+        nanoseconds_since_epoch: 6360000000
       duration:
-        nanoseconds: 5260000000
-      message_count: 1468
+        nanoseconds: 4940000000
+      message_count: 1411
   custom_data: ~
   ros_distro: jazzy

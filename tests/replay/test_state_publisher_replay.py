@@ -1,5 +1,6 @@
 """Replay `bags/stand_tf` into a fresh state publisher: its /tf must match the recorded /tf,
-stamp by stamp and frame by frame (and /tf_static, /robot_description byte for byte)."""
+stamp by stamp and frame by frame, and /tf_static and /robot_description must equal the
+recorded ones (compared as messages: CDR padding bytes are not part of the message)."""
 
 from __future__ import annotations
 
@@ -15,6 +16,7 @@ import yaml
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from nao_bringup.bag.reader import read_messages
@@ -31,7 +33,7 @@ def transforms_by_stamp(messages: list[TFMessage]) -> dict[int, dict[str, tuple]
     table: dict[int, dict[str, tuple]] = {}
     for msg in messages:
         for t in msg.transforms:
-            stamp = t.header.stamp.sec * 10**9 + t.header.stamp.nanosec
+            stamp = _stamp_ns(t.header.stamp)
             tr, q = t.transform.translation, t.transform.rotation
             table.setdefault(stamp, {})[t.child_frame_id] = (
                 t.header.frame_id, (tr.x, tr.y, tr.z, q.x, q.y, q.z, q.w))
@@ -39,10 +41,13 @@ def transforms_by_stamp(messages: list[TFMessage]) -> dict[int, dict[str, tuple]
 
 
 def test_state_publisher_reproduces_the_recorded_tf(tmp_path):
-    recorded = {"/tf": [], "/tf_static": [], "/robot_description": []}
+    recorded = {"/tf": [], "/tf_static": [], "/robot_description": [], "/joint_states": []}
     for topic, _, _, data in read_messages(BAG, tuple(recorded)):
         recorded[topic].append(data)
     assert recorded["/tf"] and len(recorded["/tf_static"]) == 1
+    expected = transforms_by_stamp([deserialize_message(d, TFMessage) for d in recorded["/tf"]])
+    played = {_stamp_ns(deserialize_message(d, JointState).header.stamp)
+              for d in recorded["/joint_states"]}
 
     system_file = tmp_path / "system.yaml"
     system_file.write_text(yaml.safe_dump({"name": "replay", "use_sim_time": True, "nodes": [
@@ -52,13 +57,13 @@ def test_state_publisher_reproduces_the_recorded_tf(tmp_path):
     rclpy.init(context=context)
     node = Node("replay_tester", context=context)
     received: list[TFMessage] = []
-    static: list[bytes] = []
-    description: list[bytes] = []
+    static: list[TFMessage] = []
+    description: list[String] = []
     tf_subscription = node.create_subscription(
         TFMessage, "/tf", received.append,
         QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
-    node.create_subscription(TFMessage, "/tf_static", static.append, LATCHED, raw=True)
-    node.create_subscription(String, "/robot_description", description.append, LATCHED, raw=True)
+    node.create_subscription(TFMessage, "/tf_static", static.append, LATCHED)
+    node.create_subscription(String, "/robot_description", description.append, LATCHED)
     executor = rclpy.executors.SingleThreadedExecutor(context=context)
     executor.add_node(node)
     spinner = threading.Thread(target=executor.spin, daemon=True)
@@ -77,21 +82,32 @@ def test_state_publisher_reproduces_the_recorded_tf(tmp_path):
                                    "--delay", "1.0"],
                                   capture_output=True, text=True, timeout=120, cwd=tmp_path)
             assert play.returncode == 0, play.stderr
-            time.sleep(1.0)  # the last transforms in flight
+            last = max(expected)  # wait for the transforms still in flight
+            deadline = time.monotonic() + 10.0
+            while time.monotonic() < deadline and not any(
+                    _stamp_ns(t.header.stamp) == last for m in received[-50:]
+                    for t in m.transforms[:1]):
+                time.sleep(0.05)
     finally:
         executor.shutdown()
         spinner.join(timeout=5.0)
         node.destroy_node()
         rclpy.shutdown(context=context)
 
-    assert static == recorded["/tf_static"]
-    assert description == recorded["/robot_description"]
-    expected = transforms_by_stamp([deserialize_message(d, TFMessage) for d in recorded["/tf"]])
+    assert static == [deserialize_message(d, TFMessage) for d in recorded["/tf_static"]]
+    assert description == [deserialize_message(d, String)
+                           for d in recorded["/robot_description"]]
     actual = transforms_by_stamp(received)
+    assert set(actual) <= played  # one /tf per played joint state, stamped with it
     common = sorted(set(expected) & set(actual))
-    assert len(common) >= 0.8 * len(expected), (len(common), len(expected))
+    # the state publisher's /joint_states reader is best effort: allow a rare lost message
+    assert len(common) >= 0.97 * len(expected), (len(common), len(expected))
     for stamp in common:
         assert set(actual[stamp]) == set(expected[stamp])
         for child, (parent, values) in expected[stamp].items():
             assert actual[stamp][child][0] == parent
             assert actual[stamp][child][1] == pytest.approx(values, abs=1e-9), (stamp, child)
+
+
+def _stamp_ns(stamp) -> int:
+    return stamp.sec * 10**9 + stamp.nanosec
