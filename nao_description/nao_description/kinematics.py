@@ -8,7 +8,9 @@ Configuration vectors ``q`` are Pinocchio's: with ``floating_base=True``
 ``base_link`` in the world; note the (x, y, z, w) order, MuJoCo uses (w, x, y, z)) and
 ``v = [v_base (6, in the base frame), joint rates]``; with ``floating_base=False`` the world
 *is* ``base_link`` and ``q`` holds only the 26 joint angles [rad]. Pinocchio orders joints
-alphabetically (the URDF parser sorts them), so never index ``q`` by NAOqi order: use
+depth first through the URDF tree, the children of a link sorted by name (head, left leg,
+left arm, right leg, right arm), which is neither NAOqi's order nor MuJoCo's (head, left arm,
+left leg, right leg, right arm), so never index ``q`` by either: use
 :meth:`NaoKinematics.configuration` and :meth:`NaoKinematics.joint_positions`.
 
 Usage::
@@ -22,6 +24,7 @@ Usage::
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
@@ -123,6 +126,8 @@ class NaoKinematics:
             if unknown:
                 raise KeyError(f"unknown NAO joints: {sorted(unknown)}")
             for name, value in joints.items():
+                if not math.isfinite(value):
+                    raise ValueError(f"joint {name} has a non-finite angle ({value})")
                 q[q_of[name]] = value
             if "RHipYawPitch" not in joints and "LHipYawPitch" in joints:
                 q[q_of["RHipYawPitch"]] = joints["LHipYawPitch"]
@@ -130,6 +135,8 @@ class NaoKinematics:
             angles = np.asarray(joints, dtype=float)
             if angles.shape != (len(JOINT_NAMES),):
                 raise ValueError(f"expected {len(JOINT_NAMES)} joint angles, got {angles.shape}")
+            if not np.isfinite(angles).all():
+                raise ValueError("joint angles with non-finite values")
             q[self.q_index] = angles
         if base is not None:
             if not self.floating_base:

@@ -88,8 +88,19 @@ class NumericIkParams:
     def __post_init__(self) -> None:
         if not 0.0 < self.alpha <= 1.0:
             raise ValueError(f"alpha must be in (0, 1], got {self.alpha}")
-        if self.damping < 0.0:
-            raise ValueError(f"damping must be >= 0, got {self.damping}")
+        # damping 0 makes the normal equations singular for a task with more rows than joints
+        # (a 6-D gripper target of the 5-joint arm)
+        checks = (("damping", self.damping > 0.0), ("max_step", self.max_step > 0.0),
+                  ("position_tolerance", self.position_tolerance > 0.0),
+                  ("rotation_tolerance", self.rotation_tolerance > 0.0))
+        for name, ok in checks:
+            value = getattr(self, name)
+            if not (ok and math.isfinite(value)):
+                raise ValueError(f"{name} must be a positive number, got {value}")
+        if self.max_iterations < 1:
+            raise ValueError(f"max_iterations must be >= 1, got {self.max_iterations}")
+        if self.restarts < 0:
+            raise ValueError(f"restarts must be >= 0, got {self.restarts}")
 
 
 @dataclass(frozen=True)
@@ -131,6 +142,8 @@ class NumericIk:
         self.params = params or NumericIkParams()
         names = list(joints) if joints is not None else [
             n for n in kin.joint_names if not n.endswith("Hand")]
+        if not names:
+            raise ValueError("NumericIk needs at least one joint to move")
         unknown = [n for n in names if n not in JOINTS_BY_NAME]
         if unknown:
             raise KeyError(f"unknown NAO joints: {unknown}")
@@ -150,7 +163,8 @@ class NumericIk:
 
         Raises:
             ValueError: no targets, or a non-finite ``q_init``, target pose, CoM position or
-                weight (NaN would otherwise compare as converged).
+                weight (NaN would otherwise compare as converged), or a CoM position that is
+                not 3 values.
         """
         if not targets:
             raise ValueError("numeric IK needs at least one target")
@@ -161,6 +175,9 @@ class NumericIk:
                       else target.pose.homogeneous)
             if not (np.isfinite(values).all() and math.isfinite(target.weight)):
                 raise ValueError(f"numeric IK: target {index} is not finite")
+            if isinstance(target, ComTarget) and values.shape != (3,):
+                raise ValueError(f"numeric IK: target {index}: a CoM position has 3 values, "
+                                 f"not shape {values.shape}")
         rng = np.random.default_rng(self.params.seed)
         q_start = self._clamp(np.array(q_init, dtype=float))
         used = 0

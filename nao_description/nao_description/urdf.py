@@ -175,7 +175,8 @@ def urdf_from_mjmodel(model: mujoco.MjModel, robot_name: str = ROBOT_NAME) -> st
 
     The root body (child of the world) must carry a free joint (dropped) or no joint; every
     other body must have exactly one hinge at its origin or none (fixed). Links and joints are
-    written in MJCF tree order, so Pinocchio's joint order equals MuJoCo's.
+    written in MJCF tree order. Pinocchio's joint order still differs from MuJoCo's: its URDF
+    parser visits the children of a link sorted by name (see :mod:`nao_description.kinematics`).
     """
     robot = ET.Element("robot", name=robot_name)
     mimics = _mimics(model)

@@ -72,6 +72,17 @@ class CpgGait:
         self.leg = AbstractLeg(LegIk().geometry)
         self.base = keyframe_posture(keyframe)
         self.stance = {side: self.leg.from_joints(side, self.base) for side in ("l", "r")}
+        # the pattern's extremes must stay legs the abstract leg can make: stance + lift at the
+        # swing apex, stance - push at the stance low point (sin = -1)
+        for side, stance in self.stance.items():
+            extremes = (0.0, self.params.lift, -self.params.push)  # a sin(mu), b sin(mu)
+            low, high = stance.extension + min(extremes), stance.extension + max(extremes)
+            if not (0.0 <= low and high <= self.leg.max_extension):
+                raise ValueError(
+                    f"CPG pattern leaves the leg's range on the {side} side: extension "
+                    f"{low:.4f} .. {high:.4f} with the '{keyframe}' stance "
+                    f"{stance.extension:.4f} (lift {self.params.lift}, push "
+                    f"{self.params.push}); the range is [0, {self.leg.max_extension:.4f}]")
         self.leg_length = (1.0 - self.stance["l"].extension) * self.leg.geometry.max_reach
         self._phase = 0.0
         self._amplitude = 0.0  # 0..1 ramp of the whole pattern

@@ -33,6 +33,7 @@ from nao_walking.footsteps import (
     with_defaults,
     wrap_angle,
 )
+from nao_walking.support_region import double_support_region
 from nao_walking.swing import SwingSample, SwingTrajectory
 
 DOUBLE, SINGLE = "double", "single"
@@ -257,6 +258,8 @@ class GaitSchedule:
         """(len(times), 2) reference ZMP [m] at ``times`` [s] (vectorised)."""
         times = np.asarray(times, dtype=float)
         out = np.empty((len(times), 2))
+        if not len(times):
+            return out
         first, last = float(times.min()), float(times.max())
         if first < self.start_time:
             out[times < self.start_time] = self.center(self.left, self.right)
@@ -288,23 +291,19 @@ class GaitSchedule:
         """Support rectangles (centre (n, 2), yaw (n,), half extent (n, 2)) at ``times``.
 
         Single support: the stance sole rectangle shrunk by ``margin`` [m]. Double support
-        (and standing): a rectangle along the line between the two feet's sole centres, as
-        long as that line plus the sole half-width and as wide as the sole length (both minus
-        the margin) -- inside the convex hull of the two soles for parallel feet.
+        (and standing): the largest rectangle along the line between the two sole centres
+        inside the convex hull of the two shrunk soles
+        (:func:`~nao_walking.support_region.double_support_region`).
         """
         times = np.asarray(times, dtype=float)
         n = len(times)
         center, yaw, half = np.empty((n, 2)), np.empty(n), np.empty((n, 2))
+        if not n:
+            return center, yaw, half
         sole_half = sole_half_extent()
 
-        def both(left: FootPose, right: FootPose) -> tuple[np.ndarray, float, np.ndarray]:
-            a = left.transform(sole_center("l"))
-            b = right.transform(sole_center("r"))
-            axis = a - b
-            length = float(np.linalg.norm(axis))
-            angle = math.atan2(axis[1], axis[0]) if length > 1e-9 else left.yaw + math.pi / 2
-            extent = np.array([length / 2.0 + sole_half[1] - margin, sole_half[0] - margin])
-            return 0.5 * (a + b), angle, np.maximum(extent, 1e-3)
+        def both(left: FootPose, right: FootPose):
+            return double_support_region(left, right, margin)
 
         filled = np.zeros(n, dtype=bool)
         for ph in self._phases_between(float(times.min()), float(times.max())):

@@ -225,6 +225,11 @@ class QpPreview:
         center = np.asarray(region.center, dtype=float).reshape(n, 2)
         yaw = np.asarray(region.yaw, dtype=float).reshape(n)
         half = np.asarray(region.half_extent, dtype=float).reshape(n, 2)
+        if not (np.all(np.isfinite(center)) and np.all(np.isfinite(yaw))
+                and np.all(np.isfinite(half))):
+            raise ValueError("ZMP region with non-finite centre, yaw or half extent")
+        if np.any(half < 0.0):
+            raise ValueError(f"ZMP region with a negative half extent ({half.min():.4f} m)")
         c, s = self._cos_sin(yaw)
         offset = free - center  # rectangle coordinates of the zero-jerk ZMP
         along = c * offset[:, 0] + s * offset[:, 1]

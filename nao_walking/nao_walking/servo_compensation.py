@@ -1,7 +1,8 @@
 r"""Feed-forward for the NAO's position servos: the joint torques a planned motion needs.
 
 The simulated (and real) servos are stiffness-limited P controllers,
-:math:`\tau = k_p (q^* - q)` with :math:`k_p = 7\,\tau_{max}` at stiffness 1. A joint that
+:math:`\tau = k_p (q^* - q)` with :math:`k_p = 8.4\,\tau_{max}` for the leg motors and
+:math:`7\,\tau_{max}` for the head and arms at stiffness 1 (the MJCF actuators). A joint that
 must deliver a torque :math:`\tau` therefore lags its target by :math:`\tau / k_p` (a stance
 knee: about 0.08 rad; a swing hip during a 0.25 s swing: more than 0.2 rad, i.e. the leg
 arrives ~0.1 s late). Commanding :math:`q^* = q_{des} + \tau_{req} / k_p` removes that error

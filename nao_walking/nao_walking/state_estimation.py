@@ -142,6 +142,11 @@ class ComEstimator:
 class LegOdometry:
     """Torso pose in ``odom`` from the stance foot, with support exchange (module doc).
 
+    Flat ground: a foot that takes over the support is put at z = 0 (its FK height would add
+    the encoders' error at every exchange, a random walk of the odometry's z); the torso's
+    height comes from the stance leg's kinematics. Walking onto a step would need the landing
+    height (the plan's or the measured one) here.
+
     Args:
         kin: Fixed-base kinematics (created if None).
         hysteresis: Load [N] by which the other foot must exceed the stance foot to take over.
@@ -159,7 +164,8 @@ class LegOdometry:
         self.exchanges = 0
 
     def reset(self, left: FootPose, right: FootPose, stance: str = "l") -> None:
-        """Start with the feet at known poses (the odom frame is defined by them)."""
+        """Start with the feet at known poses (the odom frame is defined by them; their z is
+        kept until the foot next takes over the support, then it is 0, see the class doc)."""
         self.feet = {"l": left, "r": right}
         self.stance = stance
         self.exchanges = 0

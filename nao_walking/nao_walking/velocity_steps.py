@@ -84,6 +84,12 @@ def ramp(previous: VelocityCommand, target: VelocityCommand,
     """
     if acceleration is None:
         return target
+    if not (len(acceleration) == 3 and all(math.isfinite(a) and a > 0 for a in acceleration)):
+        # a zero limit would keep the command where it is for ever (velocity_plan's ramp
+        # down to a stop would never end)
+        raise ValueError(f"acceleration limits must be 3 positive numbers, got {acceleration}")
+    if not step_time > 0:
+        raise ValueError(f"step_time must be positive, got {step_time}")
     was = (previous.vx, previous.vy, previous.wz)
     goal = (target.vx, target.vy, target.wz)
     scale = 1.0

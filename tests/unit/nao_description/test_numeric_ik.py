@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -59,6 +61,16 @@ def test_whole_body_meets_feet_com_and_hand_with_a_floating_base(
         assert kin.within_limits(result.q)
         angles = kin.joint_dict(result.q)
         assert angles["LHipYawPitch"] == angles["RHipYawPitch"]
+        # measured, not the solver's word: forward kinematics of its answer meets the targets
+        kin.update(result.q)
+        for target in targets:
+            if isinstance(target, ComTarget):
+                assert np.linalg.norm(kin.com() - target.position) < 1e-5
+                continue
+            error = pin.log6(target.pose.actInv(kin.frame_pose(target.frame))).vector
+            assert np.linalg.norm(error[:3]) < 1e-5, target.frame
+            if not target.position_only:
+                assert np.linalg.norm(error[3:]) < 1e-5, target.frame
 
 
 def test_unreachable_target_is_reported(kin: NaoKinematics) -> None:
@@ -79,6 +91,8 @@ def test_singular_start_does_not_blow_up(kin: NaoKinematics) -> None:
     target = kin.frame_pose("l_gripper")
     result = ik.solve([FrameTarget("l_gripper", target, position_only=True)], straight)
     assert result.success, result.reason
+    kin.update(result.q)
+    assert np.linalg.norm(kin.frame_pose("l_gripper").translation - target.translation) < 1e-5
 
 
 def test_parameters_and_joints_are_validated(kin: NaoKinematics) -> None:
@@ -90,6 +104,14 @@ def test_parameters_and_joints_are_validated(kin: NaoKinematics) -> None:
         NumericIk(kin, include_base=True)
     with pytest.raises(ValueError, match="at least one target"):
         NumericIk(kin).solve([], kin.neutral())
+    with pytest.raises(ValueError, match="at least one joint"):
+        NumericIk(kin, joints=[])
+    for bad in ({"damping": 0.0}, {"max_step": -0.3}, {"max_step": math.nan},
+                {"position_tolerance": 0.0}, {"restarts": -1}, {"max_iterations": 0}):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            NumericIkParams(**bad)
+    with pytest.raises(ValueError, match="3 values"):
+        NumericIk(kin).solve([ComTarget(np.array(0.0))], kin.neutral())
 
 
 @pytest.mark.parametrize("bad", ["translation", "rotation", "com", "q_init", "weight"])

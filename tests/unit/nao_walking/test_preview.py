@@ -128,6 +128,14 @@ def test_constrained_qp_needs_a_region_and_rejects_bad_input():
         QpPreview(MODEL, 20).solve(np.full((3, 2), np.nan), np.zeros((20, 2)))
     with pytest.raises(ValueError):
         QpPreview(MODEL, 20).solve(np.zeros((3, 2)), np.zeros((19, 2)))
+    # a region OSQP would refuse (lower bound above upper) is refused here: OSQP only prints
+    # an error and solves with the previous bounds
+    good = ZmpRegion(np.zeros((20, 2)), np.zeros(20), np.full((20, 2), 0.02))
+    assert qp.solve(np.zeros((3, 2)), np.zeros((20, 2)), good).constrained
+    for center, half in ((np.full((20, 2), 1.0), np.full((20, 2), -0.01)),
+                         (np.full((20, 2), np.nan), np.full((20, 2), 0.02))):
+        with pytest.raises(ValueError, match="ZMP region"):
+            qp.solve(np.zeros((3, 2)), np.zeros((20, 2)), ZmpRegion(center, np.zeros(20), half))
 
 
 def test_unfinished_solve_falls_back_to_the_unconstrained_solution():
