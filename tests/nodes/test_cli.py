@@ -419,7 +419,8 @@ def test_ctrl_c_while_send_goal_waits_for_its_server_exits_130():
     waiting = subprocess.Popen([NAO, "action", "send_goal", "/cli_nobody_serves",
                                 "test_msgs/action/Fibonacci", "{order: 3}", "--timeout", "60"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)  # waiting for the action server
+    # SIGINT once it waits for the server (not while Python still imports rclpy)
+    assert "Waiting for an action server" in waiting.stdout.readline()
     waiting.send_signal(signal.SIGINT)
     _, err = waiting.communicate(timeout=30)
     assert waiting.returncode == 130, err  # interrupted, not a success (it was 0)
@@ -430,7 +431,8 @@ def test_ctrl_c_while_a_service_call_waits_exits_130():
     call = subprocess.Popen([NAO, "service", "call", "/cli_nobody_serves", "std_srvs/srv/Trigger",
                              "--timeout", "60"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
-    time.sleep(3.0)  # waiting for the service
+    # SIGINT once it waits for the service (its notice comes after a first wait)
+    assert "waiting for service" in call.stdout.readline()
     call.send_signal(signal.SIGINT)
     _, err = call.communicate(timeout=30)
     assert call.returncode == 130, err  # interrupted, not a success (it was 0)

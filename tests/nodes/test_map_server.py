@@ -1,15 +1,23 @@
-"""The map server over DDS: a late subscriber gets the latched map, and SIGTERM ends the idle
-node cleanly with exit code 0 and no traceback."""
+"""The map server over DDS: a late subscriber gets the latched map (the file's, cell for
+cell), and SIGTERM ends the idle node cleanly with exit code 0 and no traceback."""
 
 from __future__ import annotations
 
 import subprocess
 import sys
 import time
+from pathlib import Path
 
+import numpy as np
+import pytest
 from nav_msgs.msg import OccupancyGrid
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+import nao_mapping
+from nao_mapping.map_io import load_occupancy_map
+from nao_mapping.map_msgs import occupancy_from_msg
+
+MAPS = Path(nao_mapping.__file__).parent / "maps"
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
@@ -26,6 +34,12 @@ def test_latched_map_and_clean_sigterm(ros_node, tmp_path):
         grid = received[0]
         assert grid.info.width * grid.info.height == len(grid.data) > 0
         assert grid.header.frame_id == "map"
+        # the file's map, cell for cell (rows, values, unknown -1), resolution and origin
+        expected = load_occupancy_map(MAPS / "office.yaml")
+        got = occupancy_from_msg(grid)
+        np.testing.assert_array_equal(got.data, expected.data)
+        assert got.info.resolution == pytest.approx(expected.info.resolution)
+        assert got.info.origin == pytest.approx(expected.info.origin)
         time.sleep(1.0)  # idle: no callback is pending any more
         server.terminate()
         out, _ = server.communicate(timeout=10)

@@ -405,13 +405,16 @@ nodes:
     ready: {log: "^ready$"}
 """)
     system = load_system(tmp_path / "system.yaml", log_dir=tmp_path / "logs", stream=None)
-    system.up()
-    system.request_shutdown("first")
-    system.request_shutdown("second")
-    started = time.monotonic()
-    system.run(handle_signals=False)
-    assert time.monotonic() - started < 10.0  # not the 20 s SIGINT wait
-    assert not system.is_alive("stubborn")
+    try:
+        system.up()
+        system.request_shutdown("first")
+        system.request_shutdown("second")
+        started = time.monotonic()
+        system.run(handle_signals=False)
+        assert time.monotonic() - started < 10.0  # not the 20 s SIGINT wait
+        assert not system.is_alive("stubborn")
+    finally:
+        system.down()  # a failure above must not leave the `sleep 300` running
 
 
 def test_python_api_readiness_timeout_raises_and_stops_children(tmp_path):

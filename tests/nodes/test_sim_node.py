@@ -210,6 +210,10 @@ def test_stand_controller_survives_a_foreign_joint_state(ros_node):
         assert stand.poll() is None
     finally:
         stand.terminate()
-        output, _ = stand.communicate(timeout=30)
+        try:
+            output, _ = stand.communicate(timeout=30)
+        except subprocess.TimeoutExpired:  # hung: it must not stay in the DDS domain
+            stand.kill()
+            output, _ = stand.communicate(timeout=10)
     assert "Traceback" not in output, output
     assert "lacks NAO joints" in output, output

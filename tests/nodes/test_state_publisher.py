@@ -150,6 +150,9 @@ def test_tf_tree_follows_joint_states(publisher: subprocess.Popen[str], probe: P
 
 def test_partial_and_bad_joint_states(publisher: subprocess.Popen[str], probe: Probe) -> None:
     probe.spin_until(lambda: probe.tf_static, "/tf_static")
+    # one answered joint state first: the node's reader has matched the probe's writer, so
+    # the bad messages below reach it (a missing /tf of stamp 5 would prove nothing otherwise)
+    probe.exchange(probe.joint_state({"LKneePitch": 0.1}, 1500))
     bad = JointState(name=["LKneePitch", "RKneePitch"], position=[0.3])
     bad.header.stamp.sec = 5
     for _ in range(5):

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 import subprocess
 import sys
@@ -222,7 +223,9 @@ def test_sim_reset_aborts_the_walk_and_the_walk_starts_over(ros_node, tmp_path):
         assert result.steps_done < len(steps)
         # The controller started over from the new state and keeps the robot standing ...
         assert wait_until(lambda: sim_seconds() >= before + 5.0, 60.0)
-        assert sim_seconds() - before >= 2.0  # the reset skipped ahead, never back
+        # the reset skipped ahead, never back: no state's stamp goes below an earlier one
+        stamps = [m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 for m in list(states)]
+        assert all(b >= a for a, b in itertools.pairwise(stamps)), "sim time went back"
         assert states[-1].phase == PHASE_STANDING
         start = truths[-1].pose.pose.position
         assert (start.x, start.y) == pytest.approx((0.0, 0.0), abs=0.02)  # the spawn pose

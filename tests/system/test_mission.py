@@ -46,7 +46,9 @@ def run_dir(tmp_path_factory):
         assert "Traceback" not in log.read_text(), log.name
     # the progress lines never count past the plan (it showed "footstep 47 of 46" while the
     # walk closed)
-    for shown, total in re.findall(r"footstep (\d+) of (\d+)", result.stdout + result.stderr):
+    progress = re.findall(r"footstep (\d+) of (\d+)", result.stdout + result.stderr)
+    assert progress, "no progress line"
+    for shown, total in progress:
         assert int(shown) <= int(total), f"footstep {shown} of {total}"
     return printed
 

@@ -62,7 +62,9 @@ def test_report_has_both_plans_and_no_contacts(run_dir):
     for plan in plans:
         assert re.match(r"\d+ steps from arastar in [0-9.]+ s: cost [0-9.]+, ε [0-9.]+, \d+ "
                         r"states expanded", plan), plan
-    for error in row(report, "goal error"):
+    errors = row(report, "goal error")
+    assert len(errors) == 2  # one per goto
+    for error in errors:
         assert float(error.split(" m,")[0]) < 0.05
     assert (run_dir / "path.png").stat().st_size > 10_000
 

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import xml.etree.ElementTree as ET
 
 import mujoco
@@ -67,9 +70,17 @@ def test_pinocchio_reads_it_with_the_mass_and_the_mimic(mj_model: mujoco.MjModel
     assert pin.buildModelFromXML(nao_urdf(), mimic=True).nv == 25
 
 
-def test_generation_is_deterministic(mj_model: mujoco.MjModel) -> None:
-    assert urdf_from_mjmodel(mj_model) == urdf_from_mjmodel(mj_model)
-    assert "generated" in nao_urdf().splitlines()[1].lower()
+def test_generation_is_deterministic() -> None:
+    # other processes with other string hash seeds (set and dict orders) write the same text
+    here = nao_urdf()
+    for seed in ("1", "2"):
+        other = subprocess.run(
+            [sys.executable, "-c", "import sys; from nao_description.urdf import nao_urdf; "
+                                   "sys.stdout.write(nao_urdf())"],
+            capture_output=True, text=True, timeout=120, check=True,
+            env=os.environ | {"PYTHONHASHSEED": seed})
+        assert other.stdout == here
+    assert "generated" in here.splitlines()[1].lower()
 
 
 def test_unnamed_objects_are_refused() -> None:

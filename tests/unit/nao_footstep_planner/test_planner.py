@@ -156,8 +156,8 @@ def test_nao_steps_can_not_clear_a_bar_across_the_corridor():
      "start left foot at (-0.600, 0.050) is outside the map"),
     ({"goal": (1.0, 0.5, 0.0)}, "goal left foot at (1.000, 0.550) is in collision"),
     ({"start_right": (0.0, 0.05, 0.0)}, "start soles overlap"),
-    ({"goal": (2.0, 0.0, 0.0), "time_limit": 0.02, "planner": "astar",
-      "heuristic": "euclidean"},  # (with dijkstra, the compiled A* can finish in 20 ms)
+    ({"goal": (2.0, 0.0, 0.0), "time_limit": 1e-6, "planner": "astar",
+      "heuristic": "euclidean"},  # a limit the set-up alone uses up, on any host
      "no plan found within the time limit"),
 ])
 def test_bad_requests_name_the_reason(change, reason):

@@ -144,6 +144,7 @@ def test_swing_velocity_is_the_derivative_and_zero_at_the_ends():
         a, b = swing.sample(t - h), swing.sample(t + h)
         assert np.allclose((b.position - a.position) / (2 * h), swing.sample(t).velocity,
                            atol=1e-5)
+        assert (b.yaw - a.yaw) / (2 * h) == pytest.approx(swing.sample(t).yaw_rate, abs=1e-5)
     # Mid-swing is 1.5 cm above the higher end (the landing at 2 cm); never below the ends.
     assert swing.sample(0.15).position[2] == pytest.approx(0.02 + 0.015)
     heights = [swing.sample(t).position[2] for t in np.linspace(0, 0.3, 301)]
