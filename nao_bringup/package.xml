@@ -22,6 +22,15 @@
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rosidl_parser</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>nao_mapping</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-mcap-pip</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- '-pip' keys: PyPI-only packages (requirements.lock pins them for make setup) -->
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -17,6 +17,9 @@
   <!-- pinocchio (pin) and mujoco come from the workspace venv (requirements.lock). -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>pinocchio</exec_depend>
+  <exec_depend>python3-mujoco-pip</exec_depend>
+  <!-- '-pip' keys: PyPI-only packages (requirements.lock pins them for make setup) -->
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -18,6 +18,11 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-mujoco-pip</exec_depend>
+  <!-- '-pip' keys: PyPI-only packages (requirements.lock pins them for make setup) -->
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -28,7 +28,7 @@ from typing import Any
 
 import yaml
 
-from nao_common.dataclass_params import from_flat
+from nao_common.dataclass_params import flatten_parameters, from_flat
 from nao_walking.footsteps import FootPose, Footstep, other, validate_plan, wrap_angle
 from nao_walking.params import WalkParams
 from nao_walking.velocity_steps import (
@@ -180,18 +180,6 @@ def flatten_params_file(text: str, node_name: str) -> dict[str, Any]:
         section = data.get(key)
         if isinstance(section, Mapping) and isinstance(section.get("ros__parameters"), Mapping):
             flat.update(flatten_parameters(section["ros__parameters"]))
-    return flat
-
-
-def flatten_parameters(mapping: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    """Nested parameter mappings -> ``{dotted.name: value}`` (as ROS reads params files)."""
-    flat: dict[str, Any] = {}
-    for key, value in mapping.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            flat.update(flatten_parameters(value, f"{name}."))
-        else:
-            flat[name] = value
     return flat
 
 

@@ -8,6 +8,7 @@ received, converting tuples (ROS has no tuple type) and ints given for floats.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from typing import Any, TypeVar
 
 T = TypeVar("T")
@@ -65,3 +66,15 @@ def convert(name: str, value: Any, default: Any) -> Any:
     if not isinstance(value, type(default)):
         raise ValueError(f"parameter '{name}' must be of type {type(default).__name__}")
     return value
+
+
+def flatten_parameters(mapping: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """Nested parameter mappings -> ``{dotted.name: value}`` (as ROS reads params files)."""
+    flat: dict[str, Any] = {}
+    for key, value in mapping.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(flatten_parameters(value, f"{name}."))
+        else:
+            flat[name] = value
+    return flat

@@ -12,7 +12,8 @@
 
 Parameters: the dotted names of ``nao_footstep_planner.params.PlannerParams`` (but ``local.*``:
 the aborting A* local planner is a library API, :class:`~nao_footstep_planner.local_planner.
-LocalPlanner`, that no service of this node runs) plus ``publish_expanded`` (bool: also publish
+LocalPlanner`, that no service of this node runs; ``config/footstep_planner.yaml`` lists them
+with their defaults) plus ``publish_expanded`` (bool: also publish
 the expanded states; such requests run in the Python search core, 5-10 times slower than the
 compiled one), ``warm_up`` (bool: build every step table at start-up) and
 ``transform_tolerance`` (s, 1.0: how far from the node's clock the stamp of a /tf transform on
@@ -48,14 +49,17 @@ TF_STATIC_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
+#: The node's own parameters beside PlannerParams' (module docstring).
+NODE_DEFAULTS = {"publish_expanded": False, "warm_up": True, "transform_tolerance": 1.0}
+
+
 class PlannerNode(Node):
     def __init__(self) -> None:
         super().__init__("footstep_planner")
         defaults = {name: value for name, value in to_flat(PlannerParams()).items()
                     if not name.startswith("local.")}  # no service runs the local planner
         flat = declare_flat(self, defaults)
-        node_params = declare_flat(self, {"publish_expanded": False, "warm_up": True,
-                                          "transform_tolerance": 1.0})
+        node_params = declare_flat(self, NODE_DEFAULTS)
         self.publish_expanded = node_params["publish_expanded"]
         warm_up = node_params["warm_up"]
         tolerance = node_params["transform_tolerance"]  # [s], as nav2's

@@ -20,4 +20,5 @@ float64 swing_height
 float64 step_duration
 
 # Double-support (weight transfer) duration before this swing [s]; <= 0 means the default.
+# The first step of a plan always gets the walking node's gait.start_duration instead.
 float64 transfer_duration

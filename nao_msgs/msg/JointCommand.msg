@@ -4,7 +4,8 @@
 # stamp: sim time of the sensor tick this command answers; frame_id unused.
 std_msgs/Header header
 
-# Control tick index k (the `tick` of the /joint_states message it answers).
+# Control tick index k of the /joint_states message it answers (its stamp divided by the
+# control period; /sim/status carries the same tick).
 # In lockstep mode the simulator advances physics only when the command for tick k arrives.
 uint64 tick
 

@@ -15,16 +15,19 @@ Per tick ``k`` (sensor time ``t``; the command acts from ``t`` to ``t + T``):
    is re-solved), gyro and tilt feedback add ankle and hip corrections;
 6. the motor targets of ``t + T`` go out, clipped to the joint limits.
 
-The walking frame is ``odom``: at :meth:`WalkController.start` it is the ground frame midway
-between the measured soles. Plans and velocity commands are accepted in STANDING; a running
-walk can be stopped after its current step (:meth:`request_stop`).
+The walking (pattern) frame starts as ``odom``: at :meth:`WalkController.start` both are the
+ground frame midway between the measured soles. They then differ by what the re-anchoring has
+not seen (:meth:`WalkController.odom_to_walking` takes plans from ``odom`` into the pattern,
+:meth:`WalkController.status_in_odom` takes the reported points back). Plans and velocity
+commands are accepted in STANDING; a running walk can be stopped after its current step
+(:meth:`request_stop`).
 """
 
 from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pinocchio as pin
@@ -234,6 +237,31 @@ class WalkController:
         odom = body_pose(self.odometry.feet["l"], self.odometry.feet["r"])
         dx, dy, dyaw = odom.relative(pose)
         return walking.compose(dx, dy, dyaw)
+
+    def status_in_odom(self, status: WalkStatus) -> WalkStatus:
+        """``status`` with its points (CoM, its velocity, the ZMPs) moved from the walking
+        (pattern) frame into the leg-odometry frame (``/odom``): the inverse of
+        :meth:`odom_to_walking` (a point at (dx, dy) in the pattern's body frame goes to
+        (dx, dy) in the odometry's; vectors turn by the yaw between the two)."""
+        if not self.started or not self.odometry.feet:
+            return status
+        feet = self.schedule.feet_at(self._x_time)
+        walking = body_pose(feet.left, feet.right)
+        odom = body_pose(self.odometry.feet["l"], self.odometry.feet["r"])
+        turn = odom.yaw - walking.yaw
+        c, s = math.cos(turn), math.sin(turn)
+
+        def point(xy: np.ndarray) -> np.ndarray:
+            dx, dy, _ = walking.relative(FootPose(float(xy[0]), float(xy[1]), 0.0))
+            moved = odom.compose(dx, dy, 0.0)
+            return np.array([moved.x, moved.y, *xy[2:]])
+
+        def vector(v: np.ndarray) -> np.ndarray:
+            return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], *v[2:]])
+
+        return replace(status, com=point(status.com), com_velocity=vector(status.com_velocity),
+                       zmp_reference=point(status.zmp_reference),
+                       zmp_measured=point(status.zmp_measured))
 
     def set_plan(self, steps: list[Footstep], now: float) -> str:
         """Walk ``steps`` (walking frame). Returns "" if accepted, else why not."""

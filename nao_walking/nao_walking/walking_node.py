@@ -47,6 +47,7 @@ from nao_walking.walk_controller import PHASE_FALLEN, PHASE_STANDING, WalkContro
 from tf2_msgs.msg import TFMessage
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)  # as tf2's broadcaster
 TF_STATIC_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
                            durability=DurabilityPolicy.TRANSIENT_LOCAL)
 WARN_THROTTLE = 2.0  # s of wall time between repeated warnings
@@ -96,7 +97,7 @@ class WalkingNode(Node):
         self.pub_command = self.create_publisher(JointCommand, "/joint_commands", QOS)
         self.pub_state = self.create_publisher(WalkingState, "/walking/state", QOS)
         self.pub_odom = self.create_publisher(Odometry, "/odom", QOS)
-        self.pub_tf = self.create_publisher(TFMessage, "/tf", QOS)
+        self.pub_tf = self.create_publisher(TFMessage, "/tf", TF_QOS)
         self.create_subscription(JointState, "/joint_states",
                                  lambda m: self.on_sensor("joints", m), QOS)
         self.create_subscription(Imu, "/imu/data", lambda m: self.on_sensor("imu", m), QOS)
@@ -156,7 +157,7 @@ class WalkingNode(Node):
         except (KeyError, ValueError) as error:
             self._warn("tick", f"cannot control tick {tick}: {error}")
             return
-        status = out.status
+        status = self.controller.status_in_odom(out.status)  # the points in /odom's frame
         torso = self.controller.odom_torso
         self.pub_command.publish(conv.command_to_msg(out, tick, joints.header.stamp))
         self.pub_state.publish(conv.state_to_msg(status, joints.header.stamp, self.odom_frame))

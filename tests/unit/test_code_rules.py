@@ -76,6 +76,38 @@ def test_package_is_a_ros_package(package):
     assert importlib.util.find_spec(package) is not None, f"{package} is not installed"
 
 
+# rosdep keys of the third-party Python modules the packages import (``-pip``: PyPI only)
+ROSDEP_KEYS = {"numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "python3-yaml",
+               "PIL": "python3-pil", "matplotlib": "python3-matplotlib", "osqp": "python3-osqp",
+               "numba": "python3-numba", "pinocchio": "pinocchio",
+               "mujoco": "python3-mujoco-pip", "mcap": "python3-mcap-pip",
+               "rosbags": "python3-rosbags-pip"}
+
+
+def imported_modules(package: str) -> set[str]:
+    """Top-level names of everything the package's modules import (also inside functions)."""
+    names = set()
+    for path in (ROOT / package / package).rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.Import):
+                names |= {a.name.split(".")[0] for a in node.names}
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names.add(node.module.split(".")[0])
+    return names - set(sys.stdlib_module_names) - {"__future__", package}
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_package_xml_declares_what_the_package_imports(package):
+    manifest = ElementTree.parse(ROOT / package / "package.xml").getroot()
+    declared = {e.text for tag in ("depend", "exec_depend") for e in manifest.iter(tag)}
+    needed = {ROSDEP_KEYS.get(name, name) for name in imported_modules(package)}
+    unknown = {n for n in needed if n not in ROSDEP_KEYS.values() and not (
+        n.startswith(("nao_", "rcl", "rosidl")) or n.endswith(("_msgs", "_srvs", "_interfaces")))}
+    assert not unknown, f"{package} imports modules without a rosdep key here: {unknown}"
+    missing = needed - declared
+    assert not missing, f"{package}/package.xml lacks <exec_depend> for {sorted(missing)}"
+
+
 def test_every_cli_verb_exists():
     from nao_bringup.cli import main
 

@@ -282,7 +282,8 @@ def run_with_node(verb: str, body: Callable[[CliSession], int | None],
     Ctrl-C (SIGINT) or SIGTERM end a command normally (exit code 0, no traceback);
     :class:`CliError` raised by ``body`` propagates to ``main``. With ``own_sigint`` rclpy
     handles only SIGTERM: Ctrl-C raises ``KeyboardInterrupt`` in ``body``, which can still use
-    the node to clean up (``action send_goal`` cancels its goal).
+    the node to clean up (``action send_goal`` cancels its goal); one that ``body`` does not
+    catch ends the command with 130.
     """
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
@@ -301,7 +302,14 @@ def run_with_node(verb: str, body: Callable[[CliSession], int | None],
                         enable_rosout=False)
             executor = SingleThreadedExecutor()
             executor.add_node(node)
-            code = int(body(CliSession(node, executor)) or 0)
+            try:
+                code = int(body(CliSession(node, executor)) or 0)
+            except KeyboardInterrupt:
+                if not own_sigint:
+                    raise
+                # Ctrl-C where body has no handler of its own (a print just before its
+                # wait, say): interrupted, not the success the shutdown below would report
+                code = 130
             return code
         code = 0
         return 0  # ended by SIGINT / SIGTERM

@@ -45,6 +45,12 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     # MuJoCo picks its GL backend at import: offscreen EGL (works on the CPU) unless told otherwise.
     os.environ.setdefault("MUJOCO_GL", "egl")
+    # The CLI's own node (and a mission's monitor, a recorder, a player) discovers what the
+    # nodes it starts do: this machine only, unless the environment says otherwise.
+    from nao_bringup.orchestrator.command import DEFAULT_ENV
+
+    for key, value in DEFAULT_ENV.items():
+        os.environ.setdefault(key, value)
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -28,12 +28,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from nao_bringup.bag.reader import BagError, read_messages, summarize
-from nao_bringup.mission_course import (
-    CourseError,
-    flatten_parameters,
-    flatten_params_file,
-    walk_params,
-)
+from nao_bringup.mission_course import CourseError, flatten_params_file, walk_params
 from nao_bringup.mission_file import (
     SIM_NODE,
     WALKING_NODE,
@@ -56,6 +51,7 @@ from nao_bringup.mission_goto import PlanningInfo
 from nao_bringup.orchestrator.system import OrchestratorError, System
 from nao_bringup.system_file import NodeSpec, SystemSpec, load_system_file
 from nao_common.action_client import ActionClient
+from nao_common.dataclass_params import flatten_parameters
 from nao_common.tf_tree import TransformTree, matrix, planar_pose
 from nao_msgs.action import ExecuteFootsteps
 from nao_msgs.msg import FootstepPlan, SimStatus, WalkingState

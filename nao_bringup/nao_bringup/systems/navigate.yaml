@@ -49,6 +49,7 @@ nodes:
     # sim time, as the /tf it reads the current feet from: a transform more than
     # transform_tolerance (1 s) from the planner's clock is refused as stale
     parameters:
+      - package://nao_footstep_planner/config/footstep_planner.yaml
       # The planner's defaults are steps the walking node executes (inward turn 0.15 rad,
       # 1 cm between the soles) and keep 0.1 m free around each sole for the body.
       - {search: {planner: arastar, heuristic: dijkstra, time_limit: 5.0},

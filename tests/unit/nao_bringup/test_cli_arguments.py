@@ -3,6 +3,8 @@ naming the option, never with a traceback later."""
 
 from __future__ import annotations
 
+import os
+
 import pytest
 
 from nao_bringup.cli.main import build_parser
@@ -72,3 +74,14 @@ sys.exit(_graph.run_with_node("test", lambda session: (print("done", flush=True)
     assert time.monotonic() - started < 30
     assert result.returncode == 3 and result.stdout == "done\n", result.stderr
     assert "teardown did not finish" in result.stderr
+
+
+def test_the_cli_discovers_this_machine_only_unless_told(monkeypatch):
+    from nao_bringup.cli.main import main
+
+    monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE", raising=False)
+    assert main(["interface", "list", "-m"]) == 0
+    assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET")  # the user's choice stays
+    assert main(["interface", "list", "-m"]) == 0
+    assert os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SUBNET"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from nao_common.dataclass_params import flatten_parameters as flatten
 from nao_common.dataclass_params import to_flat
 from nao_sim.params import SimParams
 
@@ -14,15 +15,6 @@ def test_shipped_params_files_match_the_dataclasses():
     import yaml
 
     from nao_sim.posture import PostureParams
-
-    def flatten(tree, prefix=""):
-        flat = {}
-        for key, value in tree.items():
-            if isinstance(value, dict):
-                flat.update(flatten(value, f"{prefix}{key}."))
-            else:
-                flat[f"{prefix}{key}"] = value
-        return flat
 
     config = files("nao_sim").joinpath("config")
     sim = yaml.safe_load(config.joinpath("sim.yaml").read_text())["sim"]["ros__parameters"]

@@ -49,6 +49,30 @@ def test_the_walking_frame_is_between_the_feet(controller):
     assert controller.left.x == pytest.approx(controller.right.x, abs=1e-9)
 
 
+def test_reported_points_are_moved_into_the_odometry_frame():
+    c = fresh()
+    status = c.tick(sensors(0.01)).status
+    assert np.allclose(c.status_in_odom(status).zmp_reference, status.zmp_reference)
+    # the odometry has drifted from the pattern: 2 cm, -1 cm, 0.1 rad about the soles' middle
+    turn, shift = 0.1, np.array([0.02, -0.01])
+    for side, foot in c.odometry.feet.items():
+        ct, st = math.cos(turn), math.sin(turn)
+        c.odometry.feet[side] = FootPose(ct * foot.x - st * foot.y + shift[0],
+                                         st * foot.x + ct * foot.y + shift[1],
+                                         foot.yaw + turn, foot.z)
+    moved = c.status_in_odom(status)
+    for name in ("com", "zmp_reference", "zmp_measured"):
+        walking, odom = getattr(status, name), getattr(moved, name)
+        # odom_to_walking is its inverse (what plans in /odom go through)
+        back = c.odom_to_walking(FootPose(float(odom[0]), float(odom[1]), 0.0))
+        assert (back.x, back.y) == pytest.approx((walking[0], walking[1]), abs=1e-12), name
+        assert odom[2:] == pytest.approx(walking[2:])
+    v, w = status.com_velocity, moved.com_velocity
+    assert np.linalg.norm(w) == pytest.approx(np.linalg.norm(v))
+    assert math.atan2(w[1], w[0]) - math.atan2(v[1], v[0]) == pytest.approx(turn) or (
+        np.linalg.norm(v[:2]) < 1e-12)
+
+
 def test_standing_ticks_hold_a_valid_posture(controller):
     out = None
     for k in range(1, 20):
