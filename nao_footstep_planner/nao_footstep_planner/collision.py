@@ -20,9 +20,13 @@ cell, ``min(swing_height, ihm_slope * distance to the landing sole)``.
   The cells under the two grown soles lie in the two footprints, which the search has found
   free before it tests a sweep, so its sweep covers (:meth:`FootstepChecker.fill_covers`,
   built for all candidate steps of a table at once) hold only the hull cells outside them.
-- Height map: the step is safe iff ``IHM(u, v) + z_stance + tolerance >= h(u, v)`` for all
-  hull cells (the seed's whole-body check), so thin low bars under the swing are fine; the
-  landing height must also stay within ``step_up`` / ``step_down`` of the stance sole.
+- Height map: the step is safe iff ``h(u, v) <= min(max(z_stance, z_landing) + swing_height,
+  z_landing + IHM(u, v)) + tolerance`` for all hull cells (the seed's whole-body check, with
+  the swing foot coming down onto the landing sole's own height: on flat ground
+  ``IHM + z_stance >= h``), so thin low bars under the swing are fine and a step up onto a
+  platform is not blocked by the platform around the landing sole; the landing height must
+  also stay within ``step_up`` / ``step_down`` of the stance sole (1 µm allowed for the
+  float32 heights of a map).
 """
 
 from __future__ import annotations
@@ -39,6 +43,7 @@ from nao_footstep_planner.sweeps import hull_covers, polygon_covers, step_sweeps
 from nao_footstep_planner.terrain import Terrain2D, TerrainHeight
 
 QUICK_RADIUS = 0.2  # m: hulls up to this radius use the max-filter pre-test on height maps
+HEIGHT_ROUNDING = 1e-6  # m: float32 rounding of map heights allowed in the step-height limits
 
 
 class FootstepChecker:
@@ -59,6 +64,7 @@ class FootstepChecker:
         tp = params.terrain
         self.planarity, self.step_up, self.step_down = tp.planarity, tp.step_up, tp.step_down
         self.tolerance = tp.tolerance
+        self.swing_height = tp.swing_height
         self.landings: dict[int, float | None] = {}  # by state key (see planner)
         self._footprints: dict[tuple[int, int], CellSet] = {}
         self._footprint_covers: dict[tuple[int, int], CellCover] | None = None
@@ -79,6 +85,29 @@ class FootstepChecker:
         keep = convex_signed_distances(polygon, centres) >= -inflate - 1e-12
         return ii[keep], jj[keep], centres[keep]
 
+    def _cells_overlapping(self, polygon: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                               np.ndarray]:
+        """(cols, rows, centres) of the cells (relative to the base cell) that overlap the
+        convex counter-clockwise ``polygon`` by more than 1 µm: by separating axes, a cell's
+        square (half width c/2) meets it iff its centre is within c/2 (|n_x| + |n_y|) of every
+        edge line (unit normal n) and within c/2 of the polygon's bounding box."""
+        c, half = self.cell, 0.5 * self.cell
+        lo = np.floor((polygon.min(axis=0) - half) / c).astype(int) - 1
+        hi = np.ceil((polygon.max(axis=0) + half) / c).astype(int) + 1
+        ii, jj = np.meshgrid(np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1))
+        ii, jj = ii.ravel(), jj.ravel()
+        centres = np.column_stack([ii * c, jj * c])
+        edges = np.roll(polygon, -1, axis=0) - polygon
+        normals = np.column_stack([-edges[:, 1], edges[:, 0]])
+        normals /= np.hypot(normals[:, :1], normals[:, 1:])
+        depth = ((centres[:, None, :] - polygon[None]) * normals[None]).sum(axis=2)  # >= 0 in
+        reach = half * np.abs(normals).sum(axis=1)  # the square's extent along each normal
+        touch = 1e-6  # m: a cell that only touches the sole (an aligned edge on its border)
+        keep = np.all(depth > -reach + touch, axis=1)
+        keep &= np.all((centres > polygon.min(axis=0) - half + touch)
+                       & (centres < polygon.max(axis=0) + half - touch), axis=1)
+        return ii[keep], jj[keep], centres[keep]
+
     def _cell_set(self, cols, rows, centres, anchor: np.ndarray, clearance=None) -> CellSet:
         c = self.cell
         ci, cj = int(round(anchor[0] / c)), int(round(anchor[1] / c))
@@ -91,15 +120,17 @@ class FootstepChecker:
 
     def footprint(self, pose: tuple[float, float, float], side: int) -> CellSet:
         """Cells under a sole at ``pose`` relative to the base cell centre: the margin-grown
-        sole plus half a cell diagonal (2D), or the cells overlapping the exact sole, i.e. with
-        centres within half a cell of it (height map; at least the one under its centre)."""
+        sole plus half a cell diagonal (2D), or the cells that overlap the exact sole (height
+        map, :meth:`_cells_overlapping`; at least the one under its centre)."""
         shape = self.grown if self.is_2d else self.exact
         corners = shape.corners(pose, side)
         ox, oy = shape.centre_offset(side)
         cs, sn = math.cos(pose[2]), math.sin(pose[2])
         anchor = np.array([pose[0] + cs * ox - sn * oy, pose[1] + sn * ox + cs * oy])
-        inflate = self.half_diag if self.is_2d else 0.5 * self.cell - 1e-6
-        cols, rows, centres = self._cells_in(corners, inflate)
+        if self.is_2d:
+            cols, rows, centres = self._cells_in(corners, self.half_diag)
+        else:
+            cols, rows, centres = self._cells_overlapping(corners)
         if not len(cols):
             cols = np.array([int(round(anchor[0] / self.cell))])
             rows = np.array([int(round(anchor[1] / self.cell))])
@@ -238,13 +269,17 @@ class FootstepChecker:
 
     # --- transitions --------------------------------------------------------------------------
     def height_step_ok(self, z_stance: float, z_landing: float) -> bool:
-        rise = z_landing - z_stance
-        return -self.step_down <= rise <= self.step_up
+        rise = z_landing - z_stance  # (a 2.5 cm step of a float32 map is 0.02500000037 m)
+        return -self.step_down - HEIGHT_ROUNDING <= rise <= self.step_up + HEIGHT_ROUNDING
 
-    def transition_ok(self, ix: int, iy: int, z_stance: float, cells: CellSet) -> bool:
-        """Whether the sweep ``cells`` of a step from the stance base cell (ix, iy) is free."""
+    def transition_ok(self, ix: int, iy: int, z_stance: float, cells: CellSet,
+                      z_landing: float | None = None) -> bool:
+        """Whether the sweep ``cells`` of a step from the stance base cell (ix, iy) onto a
+        landing sole at height ``z_landing`` (default: the stance's) is free."""
         if not self.swept:
             return True
+        if z_landing is None:
+            z_landing = z_stance
         t = self.terrain
         ci, cj = cells.centre
         if self.is_2d:
@@ -254,13 +289,15 @@ class FootstepChecker:
         if cells.radius <= QUICK_RADIUS:
             if self._hmax is None:
                 self._hmax = t.max_filter(self._quick)
-            if self._hmax[iy + cj, ix + ci] - z_stance <= self.tolerance:
+            if self._hmax[iy + cj, ix + ci] - min(z_stance, z_landing) <= self.tolerance:
                 return True
         h = t.heights[iy + cells.rows, ix + cells.cols]
-        return not np.any(h - z_stance > cells.clearance + self.tolerance)
+        apex = max(z_stance, z_landing) + self.swing_height
+        return not np.any(h > np.minimum(apex, z_landing + cells.clearance) + self.tolerance)
 
     def transition_poses(self, stance: tuple[float, float, float], stance_side: int,
-                         z_stance: float, landing: tuple[float, float, float]) -> bool:
+                         z_stance: float, landing: tuple[float, float, float],
+                         z_landing: float | None = None) -> bool:
         """Sweep check between two continuous grid-frame poses."""
         if not self.swept:
             return True
@@ -276,7 +313,8 @@ class FootstepChecker:
                 return True
             cover = hull_covers(self.grown, self.cell, TILE, stance, stance_side, [landing])[0]
             return not self._runs_blocked(ix, iy, cover=cover)
-        return self.transition_ok(ix, iy, z_stance, self.sweep(stance, stance_side, landing))
+        return self.transition_ok(ix, iy, z_stance, self.sweep(stance, stance_side, landing),
+                                  z_landing)
 
     def _clear(self, ix: int, iy: int, points: np.ndarray) -> bool:
         """Whether the distance map alone shows free every cell within half a cell diagonal

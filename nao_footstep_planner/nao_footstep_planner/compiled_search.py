@@ -326,7 +326,7 @@ def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, 
                                                          goal_hp[3], goal_hp[4], goal_hp[5],
                                                          goal_hp[6])
     chunk_end = ints[1] + CHUNK
-    chosen = np.empty(64, np.int64)
+    chosen = np.empty(64, np.int64)  # one successor per action: params.MAX_ACTIONS
     while ints[0] > 0:
         if ints[0] + 64 > len(heap):
             return -1  # the caller grows the heap and resumes

@@ -196,4 +196,4 @@ class Expander:
         if z_land is None or not checker.height_step_ok(z, z_land):
             return False
         iy, ix = divmod(cell, self.width)
-        return checker.transition_ok(ix, iy, z, ct.table.sweeps[ct.entries[c]])
+        return checker.transition_ok(ix, iy, z, ct.table.sweeps[ct.entries[c]], z_land)

@@ -51,8 +51,12 @@ class LocalPlan:
 def intermediate_goal(path: np.ndarray, position: tuple[float, float], lookahead: float,
                       final_yaw: float | None = None) -> Pose:
     """The point ``lookahead`` [m] along ``path`` (N, 2) beyond the point nearest to
-    ``position``; yaw along the path (``final_yaw`` at the end, if given)."""
+    ``position``; yaw along the path (``final_yaw`` at the end, if given). Raises ValueError
+    for a path that is not (N >= 1, 2) finite points."""
     path = np.asarray(path, float)
+    if path.ndim != 2 or path.shape[1] != 2 or not len(path) or not np.isfinite(path).all():
+        raise ValueError(f"a global path is N >= 1 finite (x, y) points, got shape "
+                         f"{path.shape}")
     if len(path) == 1:
         return float(path[0, 0]), float(path[0, 1]), final_yaw or 0.0
     nearest = int(np.argmin(np.hypot(path[:, 0] - position[0], path[:, 1] - position[1])))
@@ -92,7 +96,10 @@ class LocalPlanner:
         centre = (0.5 * (start_left[0] + start_right[0]), 0.5 * (start_left[1] + start_right[1]))
         lookahead = self.params.lookahead
         while True:
-            goal = intermediate_goal(path, centre, lookahead, final_yaw)
+            try:
+                goal = intermediate_goal(path, centre, lookahead, final_yaw)
+            except ValueError as error:
+                return LocalPlan(False, str(error), time=time.perf_counter() - started)
             if lookahead >= 2 * BACK_OFF and not self._goal_free(goal):
                 lookahead -= BACK_OFF  # only the goal soles' checks, not a whole set-up
                 continue

@@ -59,6 +59,10 @@ class LatticeParams:
     max_cells: int = 40_000_000
 
 
+MAX_ACTIONS = 64  # actions per stance: the compiled kernel keeps one successor per action in a
+# 64-entry buffer (compiled_search.search_kernel's ``chosen``) and that much heap headroom
+
+
 @dataclass
 class ActionParams:
     """Footstep actions and the adaptive node expansion."""
@@ -182,6 +186,9 @@ class PlannerParams:
                              "lattice.max_cells >= 1")
         if len(self.actions.steps) % 3 or not self.actions.steps:
             raise ValueError("actions.steps must hold (dx, dy, dθ) triples")
+        if len(self.actions.steps) // 3 > MAX_ACTIONS:
+            raise ValueError(f"actions.steps holds {len(self.actions.steps) // 3} actions; at "
+                             f"most {MAX_ACTIONS} (the compiled search's successor buffer)")
         if len(self.reachability.polygon_x) != len(self.reachability.polygon_y) or len(
                 self.reachability.polygon_x) < 3:
             raise ValueError("reachability.polygon_x/_y must have the same length >= 3")

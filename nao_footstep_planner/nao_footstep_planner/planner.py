@@ -135,7 +135,8 @@ class FootstepProblem:
             step = relative_pose(goals[other], goals[side])
             ok = (self.reach.is_feasible(step, side)
                   and (checker.is_2d or checker.height_step_ok(goal_z[other], goal_z[side]))
-                  and checker.transition_poses(goals[other], other, goal_z[other], goals[side]))
+                  and checker.transition_poses(goals[other], other, goal_z[other], goals[side],
+                                               goal_z[side]))
             if ok:
                 self.tail_cost[side] = math.hypot(step[0], step[1]) + self.step_cost
         self._start_tables: dict[int, tuple[CompiledTable, int]] = {}
@@ -268,7 +269,7 @@ class FootstepProblem:
         checker = self.checker
         if not checker.is_2d and not checker.height_step_ok(z, self.goal_z[other]):
             return None
-        if not checker.transition_poses(stance, side, z, target):
+        if not checker.transition_poses(stance, side, z, target, self.goal_z[other]):
             return None
         return math.hypot(step[0], step[1]) + self.step_cost + tail
 

@@ -143,14 +143,13 @@ def anytime_passes(core: PassCore, epsilon: float, final_epsilon: float,
         reason = core.improve_path()
         g_goal = core.g_goal
         if g_goal < math.inf:
-            # a finished pass proves its bound; an interrupted one keeps the last proven bound
-            # (a cheaper path is still within it), or the OPEN-based estimate if none
-            if not reason or last_bound == math.inf:
-                lowest = core.lowest_pending()
-                b = 1.0 if lowest == math.inf or lowest <= 0 else min(epsilon,
-                                                                      max(1.0, g_goal / lowest))
-            else:
-                b = last_bound
+            # cost / min over OPEN ∪ INCONS of (g + h) bounds the solution at any time (every
+            # state whose g improved since its expansion is pending); ε only once the pass has
+            # finished. An interrupted pass also keeps the last proven bound (a cheaper path is
+            # still within it).
+            lowest = core.lowest_pending()
+            ratio = 1.0 if lowest == math.inf or lowest <= 0 else max(1.0, g_goal / lowest)
+            b = min(epsilon, ratio) if not reason else min(last_bound, ratio)
             if g_goal < last_cost or b < last_bound:
                 last_cost, last_bound = g_goal, min(b, last_bound)
                 result.solutions.append(Solution(core.path(), g_goal, last_bound,
@@ -207,19 +206,33 @@ class _DictCore:
         self.eps = epsilon
         self.open_f: dict[int, float] = {}
         self.heap: list[tuple[float, float, int]] = []
-        for key in starts:
-            hv = self.heuristic(key)
-            self.h_cache[key] = hv
-            if hv == math.inf:
-                continue
-            self.g[key], self.open_f[key] = 0.0, epsilon * hv
-            self.heap.append((epsilon * hv, hv, key))
-        heapq.heapify(self.heap)
         self.closed: set[int] = set()
         self.incons: set[int] = set()
         self.best_key, self.best_h = None, math.inf
         self.expansions = 0
         self.g_goal = math.inf
+        # The start states are expanded at once, uncounted, as the compiled core seeds its
+        # search: both cores then follow the same OPEN (with ε > 1 the order of the two start
+        # stances decided the plan otherwise)
+        for key in starts:
+            hv = self.heuristic(key)
+            self.h_cache[key] = hv
+            if hv == math.inf:
+                continue
+            self.g[key] = 0.0
+            self.closed.add(key)
+            for s2, cost, h2 in self.expand(key):
+                if cost >= self.g.get(s2, math.inf):
+                    continue
+                self.g[s2], self.parent[s2] = cost, key
+                if s2 == GOAL:
+                    self.g_goal = cost
+                    continue
+                self.h_cache[s2] = h2
+                self.open_f[s2] = cost + epsilon * h2
+                self.heap.append((cost + epsilon * h2, h2, s2))
+        self.heap = [entry for entry in self.heap if self.open_f.get(entry[2]) == entry[0]]
+        heapq.heapify(self.heap)
 
     def improve_path(self) -> str:
         pop, push = heapq.heappop, heapq.heappush
@@ -235,6 +248,13 @@ class _DictCore:
                 continue
             if self.g_goal <= f:
                 return ""
+            # the limits before taking the state out of OPEN: a state closed but not expanded
+            # would be pending nowhere, and the bound of an interrupted pass too low; the
+            # clock at every expansion (0.1 µs of its 25-100 µs)
+            if self.expansions >= self.max_expansions:
+                return "expansion_limit"
+            if self.expansions >= self.min_expansions and clock() > self.deadline:
+                return "time_limit"
             pop(heap)
             del open_f[s]
             closed.add(s)
@@ -243,11 +263,6 @@ class _DictCore:
                 expanded_log.append(s)
             if self.keep_best and hv < self.best_h:
                 self.best_key, self.best_h = s, hv
-            # the clock at every expansion (0.1 µs of its 25-100 µs)
-            if clock() > self.deadline and self.expansions > self.min_expansions:
-                return "time_limit"
-            if self.expansions >= self.max_expansions:
-                return "expansion_limit"
             gs = g[s]
             for s2, cost, h2 in expand(s):
                 ng = gs + cost
@@ -259,9 +274,11 @@ class _DictCore:
                     g[s2] = ng
                     parent[s2] = s
                     h_cache[s2] = h2
-                    if s2 in closed:
-                        incons.add(s2)
-                    else:
+                    if s2 in closed and eps > 1.0:
+                        incons.add(s2)  # ARA*: revisited in the next pass
+                    else:  # (with ε = 1 a closed state re-opens, as in the compiled core: A*
+                        # stays optimal with a heuristic that is admissible, not consistent)
+                        closed.discard(s2)
                         f2 = ng + eps * h2
                         open_f[s2] = f2
                         push(heap, (f2, h2, s2))

@@ -88,7 +88,9 @@ class PlanningGrid:
         lattice cell takes the maximum over the map cells it overlaps (blocked if any of them
         is, the highest height), so an obstacle thinner than a lattice cell on a finer map is
         kept, not sampled away. On a map whose cells are a whole multiple of the lattice's
-        this is the map cell under the lattice cell's centre."""
+        this is the map cell under the lattice cell's centre. A lattice cell that reaches past
+        the map's edge (a map not a whole number of lattice cells long) is ``fill``: its part
+        off the map is unknown."""
         out = np.full(self.shape, fill, dtype=data.dtype)
         col_start, col_end = self._overlaps(self.cols, data.shape[1])
         row_start, row_end = self._overlaps(self.rows, data.shape[0])
@@ -99,6 +101,11 @@ class PlanningGrid:
                 if dr or dc:
                     cols = np.minimum(col_start + dc, col_end - 1)
                     inner = np.maximum(inner, data[np.ix_(rows, cols)])
+        ratio = self.cell / self.resolution
+        past_cols = (np.arange(1, self.cols + 1) * ratio > data.shape[1] + 1e-9)
+        past_rows = (np.arange(1, self.rows + 1) * ratio > data.shape[0] + 1e-9)
+        inner[:, past_cols] = fill
+        inner[past_rows, :] = fill
         p = self.pad
         out[p:p + self.rows, p:p + self.cols] = inner
         return out

@@ -133,6 +133,48 @@ def sole_cells(step, params, res) -> np.ndarray:
     return np.unique(np.column_stack([np.floor(x / res), np.floor(y / res)]).astype(int), axis=0)
 
 
+@pytest.mark.parametrize("rise", [0.02, 0.025])
+def test_height_map_planner_steps_up_onto_a_platform(plan_checker, rise):
+    """A platform ``rise`` high from x = 0.64 m (2 cm cells): within step_up (2.5 cm, a float32
+    map's 0.02500000037 included), the feet climb it. The swing comes down onto the landing
+    sole's own height: the platform around the landing sole does not block the step."""
+    heights, res = corridor_with_bar(0.0)
+    heights[1:-1, 32:] = rise
+    params = long_step_params()
+    planner = FootstepPlanner(params)
+    planner.set_height_map(MapSource(heights, res))
+    result = planner.plan(dataclasses.replace(bar_request(), terrain="height_map"))
+    assert result.success, result.message
+    plan_checker(result, params)
+    last = {step.side: step for step in result.steps}
+    assert all(step.x > 0.7 for step in last.values())  # both feet on the platform
+    for step in result.steps:  # every sole flat on one level: the floor or the platform
+        under = heights[tuple(sole_cells(step, params, res)[:, ::-1].T)]
+        assert np.ptp(under) == 0.0, f"{step} straddles the platform's edge"
+    # one step higher than step_up is refused
+    heights[1:-1, 32:] = 0.03
+    planner.set_height_map(MapSource(heights, res))
+    high = planner.plan(dataclasses.replace(bar_request(), terrain="height_map"))
+    assert not high.success
+
+
+def test_height_map_footprint_holds_every_cell_the_sole_overlaps():
+    planner = FootstepPlanner()
+    planner.set_height_map(MapSource(np.zeros((100, 100), np.float32), 0.01))
+    checker = planner.checkers["height_map"]
+    rng = np.random.default_rng(2)
+    for trial in range(60):
+        pose = (*rng.uniform(-0.005, 0.005, 2), rng.uniform(-math.pi, math.pi))
+        side = trial % 2
+        footprint = checker.footprint(pose, side)
+        cells = set(zip(footprint.cols.tolist(), footprint.rows.tolist(), strict=True))
+        a, b, _, d = checker.exact.corners(pose, side)
+        u = rng.uniform(0.0, 1.0, (20000, 2))
+        inside = a + u[:, :1] * (b - a) + u[:, 1:] * (d - a)  # points of the sole
+        touched = set(map(tuple, np.round(inside / 0.01).astype(int).tolist()))
+        assert touched <= cells, (pose, side, touched - cells)
+
+
 def test_nao_steps_can_not_clear_a_bar_across_the_corridor():
     """A documented limit: with the NAO step range (0.08 m forward) a foot can not get past
     the other foot's toe, so no plan crosses a bar that spans the corridor."""
@@ -268,6 +310,13 @@ def test_outside_a_rotated_map_names_its_bounding_box():
                                       planner="weighted_astar"))
     assert not result.success
     assert "is outside the map [-3.00, 0.00] x [0.00, 2.00]" in result.message, result.message
+
+
+def test_more_actions_than_the_compiled_search_holds_are_refused():
+    steps = [0.0, 0.1, 0.0] * 65  # 65 actions: the kernel keeps 64 successors per expansion
+    with pytest.raises(ValueError, match="at most 64"):
+        PlannerParams(actions=ActionParams(steps=tuple(steps))).validate()
+    PlannerParams(actions=ActionParams(steps=tuple(steps[:64 * 3]))).validate()
 
 
 def test_a_map_beyond_the_cell_budget_is_refused_and_the_old_map_stays():

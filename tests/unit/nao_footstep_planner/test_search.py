@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import time
 
 import numpy as np
 import pytest
@@ -162,6 +163,11 @@ def test_aborting_local_planner_returns_steps_within_its_budget(plan_checker):
     plan_checker(_as_result(roomy, feet), planner.params, grid, 0.01, (0.0, 0.0))
     goal = intermediate_goal(path, (0.3, 1.0), planner.params.local.lookahead)
     assert goal == pytest.approx((0.3 + planner.params.local.lookahead, 1.0, 0.0))
+    for bad in (np.zeros((0, 2)), np.array([[0.0, math.nan]]), np.zeros(3)):
+        with pytest.raises(ValueError, match="global path"):
+            intermediate_goal(bad, (0.3, 1.0), 0.8)
+        refused = local.plan(*feet, bad)
+        assert not refused.success and "global path" in refused.message
 
 
 def test_local_goal_moves_back_while_its_feet_would_collide(plan_checker):
@@ -185,9 +191,9 @@ def test_time_limit_stops_after_the_minimum_expansions(small_world):
     planner, _, _ = small_world
     problem, _ = planner.prepare(REQUEST)
     starts = list(START_KEYS.values())
-    assert anytime_search(problem, starts, time_limit=0.0).expansions == 1
+    assert anytime_search(problem, starts, time_limit=0.0).expansions == 0
     aborted = anytime_search(problem, starts, time_limit=0.0, keep_best=True, min_expansions=12)
-    assert aborted.expansions == 13 and aborted.stop_reason == "time_limit"
+    assert aborted.expansions == 12 and aborted.stop_reason == "time_limit"
     assert len(aborted.best_path) >= 2  # the path to a state beyond the start stance
 
 
@@ -277,3 +283,48 @@ def test_replanning_from_planned_steps_uses_their_lattice_tables(small_world, pl
     assert again.success, again.message
     plan_checker(again, planner.params, grid)
     assert again.cost <= first.cost
+
+
+class ToyGraph:
+    """A small explicit graph: ``edges[key] = [(successor, cost, h(successor))]``."""
+
+    def __init__(self, edges: dict, delay_at: int | None = None, delay: float = 0.0) -> None:
+        self.edges, self.delay_at, self.delay = edges, delay_at, delay
+
+    def expand(self, key):
+        if key == self.delay_at:
+            time.sleep(self.delay)
+        return self.edges[key]
+
+    def heuristic(self, key) -> float:
+        return 0.0
+
+
+# S -> A (1) -> GOAL (100); S -> B (0.1) -> GOAL (0.5): the optimum is 0.6, via B
+TRAP = {0: [(1, 1.0, 0.0), (2, 0.1, 0.5)], 1: [(GOAL, 100.0, 0.0)], 2: [(GOAL, 0.5, 0.0)]}
+
+
+def test_an_interrupted_pass_reports_a_bound_that_holds():
+    # ε 3 expands A first and finds the 101 path; the time runs out while A is expanded
+    result = anytime_search(ToyGraph(TRAP, delay_at=1, delay=0.05), [0], initial_epsilon=3.0,
+                            final_epsilon=1.0, time_limit=0.02)
+    assert result.stop_reason == "time_limit"
+    for solution in result.solutions:  # the bound of a cut pass is not ε: 101 / 0.6 here
+        assert solution.cost <= solution.epsilon * 0.6 + 1e-9, solution
+    # an expansion limit leaves no state closed and unexpanded: B is still pending
+    limited = anytime_search(ToyGraph(TRAP), [0], initial_epsilon=3.0, final_epsilon=1.0,
+                             max_expansions=3)
+    for solution in limited.solutions:
+        assert solution.cost <= solution.epsilon * 0.6 + 1e-9, solution
+    assert limited.solutions[-1].cost == pytest.approx(0.6)
+
+
+def test_a_star_reopens_closed_states_under_an_inconsistent_admissible_heuristic():
+    # h(B) = 3 is admissible (B's cost-to-go is 3.5) but not consistent (B -> C costs 0.5,
+    # h(C) = 0): C is first closed via A (g 3), then improved via B (g 2.5)
+    edges = {0: [(1, 1.0, 0.0), (2, 2.0, 3.0)], 1: [(3, 2.0, 0.0)], 2: [(3, 0.5, 0.0)],
+             3: [(GOAL, 3.0, 0.0)]}
+    result = anytime_search(ToyGraph(edges), [0], 1.0, 1.0)
+    assert result.stop_reason == "optimal"
+    assert result.solutions[-1].cost == pytest.approx(5.5)
+    assert result.solutions[-1].path == [0, 2, 3, GOAL]

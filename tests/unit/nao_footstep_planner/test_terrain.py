@@ -3,8 +3,6 @@ overlaps is), checked against a brute-force overlap test."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -14,17 +12,18 @@ CELL = 0.01
 
 
 def brute_force_blocked(data: np.ndarray, resolution: float, cols: int, rows: int) -> np.ndarray:
-    """Lattice cells whose square shares area with a blocked map cell (lattice cells past the
-    map's last cell take the last one, as the map's edge is not a lattice cell edge)."""
+    """Lattice cells whose square shares area with a blocked map cell, or reaches past the
+    map's edge (that part is off the map: unknown)."""
     out = np.zeros((rows, cols), bool)
     tol = 1e-9
+    width, height = data.shape[1] * resolution, data.shape[0] * resolution
+    for i in range(cols):
+        out[:, i] |= (i + 1) * CELL > width + tol
+    for j in range(rows):
+        out[j, :] |= (j + 1) * CELL > height + tol
     for r, c in np.argwhere(data):
         x0, x1 = c * resolution, (c + 1) * resolution
         y0, y1 = r * resolution, (r + 1) * resolution
-        if c == data.shape[1] - 1:
-            x1 = math.inf
-        if r == data.shape[0] - 1:
-            y1 = math.inf
         for i in range(cols):
             for j in range(rows):
                 if (i * CELL < x1 - tol and (i + 1) * CELL > x0 + tol
