@@ -411,7 +411,7 @@ class WalkResult:
     message: str = ""
     metrics: WalkMetrics | None = None
     planning: PlanningInfo | None = None  # goto: what the planner answered
-    goal_error: tuple[float, float] | None = None  # goto: ground-truth torso vs goal: m, rad
+    goal_error: tuple[float, float] | None = None  # goto: feet centre vs goal: m, rad
 
 
 @dataclass(frozen=True)
@@ -471,18 +471,20 @@ def format_report(summary: RunSummary) -> str:
          + ", ".join(step.describe() for step in m.steps) + " |" if m.steps else
          f"| sim time | {summary.sim_time:.2f} s of {m.duration:.2f} s |"),
         *([f"| sim time | {summary.sim_time:.2f} s |"] if m.steps else []),
-        f"| wall time | {summary.wall_time:.2f} s (for the sim time seen by the runner) |",
-        f"| real-time factor | {summary.real_time_factor:.2f} |",
+        *([f"| wall time | {summary.wall_time:.2f} s (for the sim time seen by the runner) |",
+           f"| real-time factor | {summary.real_time_factor:.2f} |"] if summary.wall_time > 0
+          else ["| wall time | n/a (fewer than two sim ticks seen) |",
+                "| real-time factor | n/a |"]),
         f"| fallen | {'yes' if summary.fallen else 'no'} |",
     ]
     if summary.final_torso_height is not None:
         lines.append(f"| final torso height | {summary.final_torso_height:.4f} m |")
-    if summary.status_count:
-        lines.append(f"| obstacle contacts | {_contacts_text(summary)} |")
+    lines.append(f"| obstacle contacts | {_contacts_text(summary)} |" if summary.status_count
+                 else "| obstacle contacts | not checked (no /sim/status received) |")
     if summary.error:
         lines.append(f"| error | {summary.error} |")
     for number, walk in enumerate(summary.walks, 1):
-        lines += ["", *format_walk(walk, number)]
+        lines += ["", *format_walk(walk, number, m.record)]
     if summary.contacts:
         lines += ["", "## Obstacle contacts (`/sim/status`)", "",
                   "| contact | first seen | last seen | status messages |", "|---|---|---|---|"]
@@ -514,8 +516,9 @@ def _pose_text(x: float, y: float, yaw: float) -> str:
     return f"({x:.3f}, {y:.3f}) m, {math.degrees(yaw):.1f} deg"
 
 
-def format_walk(walk: WalkResult, number: int) -> list[str]:
-    """The report section of one walk (lines of Markdown)."""
+def format_walk(walk: WalkResult, number: int, recorded: bool = True) -> list[str]:
+    """The report section of one walk (lines of Markdown); ``recorded``: the mission recorded
+    a bag (the measurements come from it)."""
     plan, m = walk.plan, walk.metrics
     count = len(plan.footsteps)
     if walk.end_time is None:
@@ -538,9 +541,11 @@ def format_walk(walk: WalkResult, number: int) -> list[str]:
         if walk.goal_error is not None:
             distance, heading = walk.goal_error
             lines.append(f"| goal error | {distance:.3f} m, heading {math.degrees(heading):.1f} "
-                         f"deg (ground-truth torso at the end vs the goal, {info.frame}) |")
+                         f"deg (feet centre at the end vs the goal, {info.frame}: the "
+                         f"ground-truth torso less its offset at the start) |")
     if m is None:
-        lines.append("| measured | no ground truth / odometry in the bag |")
+        lines.append("| measured | no ground truth / odometry in the bag |" if recorded
+                     else "| measured | not measured (record: false) |")
     else:
         lines += [
             f"| walked (ground truth) | {m.distance:.3f} m along the torso path (sway averaged "

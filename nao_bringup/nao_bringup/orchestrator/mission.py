@@ -198,6 +198,18 @@ def mission_plans(mission: Mission, spec: SystemSpec) -> tuple[list[WalkPlan], s
             (or no footstep planner), or a course the node's limits refuse.
     """
     check_system(mission, spec.name, {n.name for n in spec.nodes})
+    if mission.gotos:
+        # the system's map server and map -> odom are made for the world its simulator
+        # names: planning in another world would use the wrong map and a wrong goal error
+        try:
+            world = node_parameters(spec.node(SIM_NODE)).get("world")
+        except CourseError as error:
+            raise MissionError(str(error)) from None
+        if world is not None and str(world) != mission.world:
+            raise MissionError(
+                f"mission '{mission.name}' has goto steps, which plan on the map of system "
+                f"'{spec.name}', made for world '{world}' (its simulator's world), not "
+                f"'{mission.world}': use a system for that world")
     if not (mission.walks or mission.gotos):
         return [], "odom"
     try:

@@ -18,7 +18,14 @@ from nao_bringup.mission_course import feet_pose
 from nao_bringup.mission_file import WalkPlan, WalkResult
 from nao_bringup.report.plots import plot_path, plot_zmp_com
 from nao_bringup.report.tracks import RunData, Track
-from nao_bringup.report.walk_analysis import align, compose, transform_track, walk_metrics, wrap
+from nao_bringup.report.walk_analysis import (
+    align,
+    compose,
+    inverse,
+    transform_track,
+    walk_metrics,
+    wrap,
+)
 from nao_walking.footsteps import sole_rectangle
 
 PATH_PLOT = "path.png"
@@ -50,19 +57,27 @@ def measure_walks(walks: Sequence[WalkResult], data: RunData) -> None:
                                     end, (plan.start.x, plan.start.y, plan.start.yaw),
                                     (plan.end.x, plan.end.y, plan.end.yaw))
         if walk.planning is not None:
-            walk.goal_error = goal_error(data.truth, walk.start_time, end,
-                                         (plan.step.x, plan.step.y, plan.step.yaw))
+            walk.goal_error = goal_error(data.truth, data.odometry, walk.start_time, end,
+                                         (plan.step.x, plan.step.y, plan.step.yaw),
+                                         (plan.start.x, plan.start.y, plan.start.yaw))
 
 
-def goal_error(truth: Track, start: float, end: float, goal: Sequence[float]
-               ) -> tuple[float, float] | None:
-    """(distance [m], |heading error| [rad]) of the ground-truth torso at the end of the window
-    ``[start, end]`` from ``goal`` (x, y, yaw in the world = map frame); None without truth."""
-    window = truth.between(start, end)
-    if not len(window):
+def goal_error(truth: Track, odometry: Track, start: float, end: float, goal: Sequence[float],
+               plan_start: Sequence[float]) -> tuple[float, float] | None:
+    """(distance [m], |heading error| [rad]) of the feet centre at the end of the window
+    ``[start, end]`` from ``goal`` (x, y, yaw in the world = map frame); None without data.
+
+    The goal is a feet centre; ground truth is the torso. The torso's offset from the feet
+    centre is taken at the window's start (odometry torso vs the plan's start, ``plan_start``
+    in odom, as :func:`~nao_bringup.report.walk_analysis.walk_metrics` does) and removed from
+    the final ground-truth torso."""
+    window, odom = truth.between(start, end), odometry.between(start, end)
+    if not len(window) or not len(odom):
         return None
+    offset = compose(inverse(plan_start), (*odom.xy[0], float(odom.yaw[0])))
     xy, yaw = window.at(math.inf)
-    return float(math.hypot(xy[0] - goal[0], xy[1] - goal[1])), abs(wrap(yaw - goal[2]))
+    feet = compose((float(xy[0]), float(xy[1]), float(yaw)), inverse(offset))
+    return float(math.hypot(feet[0] - goal[0], feet[1] - goal[1])), abs(wrap(feet[2] - goal[2]))
 
 
 def obstacle_outlines(world: str) -> list[np.ndarray]:

@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
@@ -18,7 +19,9 @@ from nao_bringup.mission_file import (
     parse_mission,
     plan_walks,
 )
+from nao_bringup.orchestrator.mission import mission_plans
 from nao_bringup.report.walk_analysis import WalkMetrics
+from nao_bringup.system_file import load_system_file
 
 WALK = {"name": "w", "system": "mission_walk"}
 
@@ -161,3 +164,17 @@ def test_report_shows_failure_and_rtf(tmp_path):
     report = format_report(summary)
     assert "| result | FAILED |" in report and "| fallen | yes |" in report
     assert "| real-time factor | 5.00 |" in report
+
+
+def test_report_says_what_was_not_measured(tmp_path):
+    mission = dataclasses.replace(load_mission("default"), record=False)
+    plans, _ = mission_plans(mission, load_system_file(mission.system))
+    walk = WalkResult(plans[0], 2.0, 20.0, True, len(plans[0].footsteps))
+    report = format_report(RunSummary(mission, tmp_path, walks=[walk]))  # no tick, no status
+    assert "| wall time | n/a (fewer than two sim ticks seen) |" in report
+    assert "| real-time factor | n/a |" in report
+    assert "| obstacle contacts | not checked (no /sim/status received) |" in report
+    assert "| measured | not measured (record: false) |" in report
+    recorded = format_report(RunSummary(dataclasses.replace(mission, record=True), tmp_path,
+                                        walks=[walk]))
+    assert "| measured | no ground truth / odometry in the bag |" in recorded

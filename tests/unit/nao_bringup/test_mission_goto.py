@@ -185,7 +185,13 @@ def test_goto_report_has_the_plan_numbers_goal_error_and_contacts(tmp_path):
     assert walk.goal_error == pytest.approx((0.01, 0.0), abs=1e-6)
     assert walk.metrics is not None and walk.metrics.odometry_drift == pytest.approx(0.0,
                                                                                    abs=1e-9)
-    assert goal_error(data.truth, 50.0, 60.0, (0, 0, 0)) is None
+    assert goal_error(data.truth, data.odometry, 50.0, 60.0, (0, 0, 0), (0, 0, 0)) is None
+    # the goal is a feet centre: a torso 4 mm ahead of the feet does not count as an error
+    ahead = RunData(Track(data.truth.t, data.truth.xy + (0.004, 0.0), data.truth.yaw),
+                    Track(data.odometry.t, data.odometry.xy + (0.004, 0.0), data.odometry.yaw),
+                    data.walking)
+    assert goal_error(ahead.truth, ahead.odometry, 0.5, 11.5, (2.0, 3.0, 0.0),
+                      (0.0, 0.0, 0.0)) == pytest.approx((0.01, 0.0), abs=1e-6)
     mission = Mission("g", "navigate", "office", steps=(step,))
     summary = RunSummary(mission, tmp_path, completed=True, steps_done=1, walks=[walk],
                          status_count=120, obstacles=("wall_a", "desk"))
@@ -195,8 +201,8 @@ def test_goto_report_has_the_plan_numbers_goal_error_and_contacts(tmp_path):
     assert (f"| plan | {count} steps from arastar in 2.05 s: cost 4.158, ε 1.14, 9520 states "
             "expanded (2 requests); 1.00 m along the feet centre's path, ends at "
             "(2.000, 3.000) m, 0.0 deg (map) |") in report
-    assert "| goal error | 0.010 m, heading 0.0 deg (ground-truth torso at the end vs the " \
-           "goal, map) |" in report
+    assert "| goal error | 0.010 m, heading 0.0 deg (feet centre at the end vs the goal, map: " \
+           "the ground-truth torso less its offset at the start) |" in report
     assert ("| obstacle contacts | none (120 /sim/status messages, 2 obstacle geoms in "
             "`office`) |") in report
     # contacts are listed (they do not fail the mission: the test of a mission decides)

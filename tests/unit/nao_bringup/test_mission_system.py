@@ -10,8 +10,13 @@ import pytest
 import yaml
 
 from nao_bringup.mission_file import MissionError, load_mission
-from nao_bringup.orchestrator.mission import mission_system, recorder_wait, run_mission
-from nao_bringup.system_file import parse_system
+from nao_bringup.orchestrator.mission import (
+    mission_plans,
+    mission_system,
+    recorder_wait,
+    run_mission,
+)
+from nao_bringup.system_file import load_system_file, parse_system
 
 
 def sim_system(tmp_path: Path, parameters: list) -> Path:
@@ -48,3 +53,17 @@ def test_bad_simulator_parameters_fail_before_the_run_folder(tmp_path, parameter
     with pytest.raises(MissionError, match=reason):
         run_mission(mission, runs)
     assert not runs.exists()
+
+
+def test_a_goto_mission_in_another_world_than_its_systems_map_is_refused(tmp_path):
+    office = load_mission("office")
+    runs = tmp_path / "runs"
+    with pytest.raises(MissionError, match="made for world 'office'.*not 'clutter'"):
+        run_mission(dataclasses.replace(office, world="clutter"), runs)
+    assert not runs.exists()
+    plans, _ = mission_plans(office, load_system_file(office.system))  # its own world: fine
+    assert plans == []  # (goto plans are made while it runs)
+    # walks carry no map: any world will do (the default mission, in the office)
+    default = dataclasses.replace(load_mission("default"), world="office")
+    plans, _ = mission_plans(default, load_system_file(default.system))
+    assert len(plans) == 1
