@@ -106,8 +106,8 @@ REP120_FRAMES: tuple[str, ...] = (
     "l_wrist", "r_wrist", "l_gripper", "r_gripper",
 )
 """The REP-120 humanoid frames this model provides. ``odom`` comes from the walking node
-(``odom -> base_link``, leg odometry); REP-120's ``base_footprint`` is not published by this
-stack."""
+(``odom -> base_link``, leg odometry), and so does REP-120's ``base_footprint`` (not rigid:
+``base_link -> base_footprint`` from the measured feet, every tick)."""
 
 FSR_FRAMES: tuple[str, ...] = tuple(f.name for f in FIXED_FRAMES if "Fsr" in f.name)
 """The 8 foot force sensor frames; the MJCF ``touch`` sensor of ``XFsrYY_frame`` is ``XFsrYY``."""

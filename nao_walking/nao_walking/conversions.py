@@ -131,10 +131,12 @@ def state_to_msg(status: WalkStatus, stamp: Time, frame: str) -> WalkingState:
 
 def odometry_to_msgs(torso: pin.SE3, twist: np.ndarray, stamp: Time, odom_frame: str,
                      base_frame: str, pose_covariance: Sequence[float] = (0.0,) * 6,
-                     twist_covariance: Sequence[float] = (0.0,) * 6
+                     twist_covariance: Sequence[float] = (0.0,) * 6,
+                     footprint: tuple[str, pin.SE3] | None = None
                      ) -> tuple[Odometry, TFMessage]:
     """``/odom`` (pose of base_link in odom, twist in base_link) and the matching TF; the
-    covariances' diagonals (x, y, z, roll, pitch, yaw) as diff_drive_controller gives them."""
+    covariances' diagonals (x, y, z, roll, pitch, yaw) as diff_drive_controller gives them.
+    ``footprint``: (frame, T_base_footprint), sent in the same TF message."""
     quat = pin.Quaternion(torso.rotation)
     orientation = Quaternion(w=quat.w, x=quat.x, y=quat.y, z=quat.z)
     t = torso.translation
@@ -153,4 +155,13 @@ def odometry_to_msgs(torso: pin.SE3, twist: np.ndarray, stamp: Time, odom_frame:
     transform.child_frame_id = base_frame
     transform.transform.translation = Vector3(x=float(t[0]), y=float(t[1]), z=float(t[2]))
     transform.transform.rotation = orientation
-    return odom, TFMessage(transforms=[transform])
+    transforms = [transform]
+    if footprint is not None:
+        frame, pose = footprint
+        q, p = pin.Quaternion(pose.rotation), pose.translation
+        child = TransformStamped()
+        child.header.stamp, child.header.frame_id, child.child_frame_id = stamp, base_frame, frame
+        child.transform.translation = Vector3(x=float(p[0]), y=float(p[1]), z=float(p[2]))
+        child.transform.rotation = Quaternion(w=q.w, x=q.x, y=q.y, z=q.z)
+        transforms.append(child)
+    return odom, TFMessage(transforms=transforms)

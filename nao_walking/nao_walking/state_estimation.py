@@ -66,6 +66,22 @@ def torso_from_sole(T_base_sole: pin.SE3, tilt: np.ndarray, sole: FootPose) -> p
     return pin.SE3(r_wb, p_ws - r_wb @ T_base_sole.translation)
 
 
+def base_footprint(T_odom_base: pin.SE3, T_base_left: pin.SE3, T_base_right: pin.SE3
+                   ) -> pin.SE3:
+    """T_base_footprint: REP-120's ``base_footprint`` as seen from ``base_link``.
+
+    In odom it lies at the barycentre of the two soles' projections on the floor, at
+    ``z = min(z_left, z_right)`` (the soles through ``T_odom_base``), with zero roll and pitch
+    and the yaw of ``base_link``.
+    """
+    left, right = T_odom_base * T_base_left, T_odom_base * T_base_right
+    position = np.array([0.5 * (left.translation[0] + right.translation[0]),
+                         0.5 * (left.translation[1] + right.translation[1]),
+                         min(left.translation[2], right.translation[2])])
+    T_odom_footprint = pin.SE3(pin.utils.rotate("z", yaw_of(T_odom_base.rotation)), position)
+    return T_odom_base.actInv(T_odom_footprint)
+
+
 @dataclass(frozen=True)
 class ComEstimate:
     """Estimated CoM state in the walking frame."""

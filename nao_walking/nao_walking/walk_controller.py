@@ -51,6 +51,7 @@ from nao_walking.stabilizer import Stabilizer
 from nao_walking.state_estimation import (
     ComEstimator,
     LegOdometry,
+    base_footprint,
     tilt_from_quaternion,
     torso_from_sole,
     yaw_of,
@@ -237,6 +238,13 @@ class WalkController:
         odom = body_pose(self.odometry.feet["l"], self.odometry.feet["r"])
         dx, dy, dyaw = odom.relative(pose)
         return walking.compose(dx, dy, dyaw)
+
+    def base_footprint(self) -> pin.SE3:
+        """T_base_footprint of the last tick (REP-120; :func:`state_estimation.base_footprint`
+        from the leg odometry's torso and its forward kinematics of the measured joints)."""
+        kin = self.odometry.kin
+        return base_footprint(self.odom_torso, kin.frame_pose("l_sole"),
+                              kin.frame_pose("r_sole"))
 
     def status_in_odom(self, status: WalkStatus) -> WalkStatus:
         """``status`` with its points (CoM, its velocity, the ZMPs) moved from the walking

@@ -3,7 +3,9 @@
 Subscribes ``/joint_states``, ``/imu/data``, ``/foot_pressure`` (a tick is processed once all
 three with the same stamp have arrived; its ``tick`` is stamp / control period, as the
 simulator's lockstep mode needs) and ``/cmd_vel``. Publishes ``/joint_commands``,
-``/walking/state``, ``/odom`` and ``odom -> base_link`` on ``/tf`` (leg odometry). Serves the
+``/walking/state``, ``/odom`` and ``odom -> base_link`` on ``/tf`` (leg odometry), with
+REP-120's ``base_link -> base_footprint`` (parameter ``footprint_frame``, empty: not
+published) in the same message. Serves the
 ``/execute_footsteps`` action (feedback: current step and WalkingState; cancel stops after the
 current step, in double support).
 
@@ -74,12 +76,14 @@ class WalkingNode(Node):
     def __init__(self) -> None:
         super().__init__("walking")
         defaults = to_flat(WalkParams()) | {"odom_frame": "odom", "base_frame": "base_link",
+                                            "footprint_frame": "base_footprint",
                                             "feedback_period": 0.1,
                                             "pose_covariance_diagonal": list(ODOM_COVARIANCE),
                                             "twist_covariance_diagonal": list(ODOM_COVARIANCE)}
         flat = declare_flat(self, defaults)
         self.odom_frame = str(flat.pop("odom_frame"))
         self.base_frame = str(flat.pop("base_frame"))
+        self.footprint_frame = str(flat.pop("footprint_frame"))  # "": not published
         self.feedback_period = convert("feedback_period", flat.pop("feedback_period"), 0.1)
         self.covariances = [covariance_diagonal(name, flat.pop(name))
                             for name in ("pose_covariance_diagonal", "twist_covariance_diagonal")]
@@ -167,8 +171,10 @@ class WalkingNode(Node):
             twist = pin.log6(self._last_torso.actInv(torso)).vector / elapsed
         self._last_torso = torso
         self._last_tick = tick
+        footprint = ((self.footprint_frame, self.controller.base_footprint())
+                     if self.footprint_frame else None)
         odom, tf = conv.odometry_to_msgs(torso, twist, joints.header.stamp, self.odom_frame,
-                                         self.base_frame, *self.covariances)
+                                         self.base_frame, *self.covariances, footprint)
         self.pub_odom.publish(odom)
         self.pub_tf.publish(tf)
         if status.phase == PHASE_FALLEN and status.message:

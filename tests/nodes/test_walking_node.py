@@ -25,6 +25,7 @@ from nao_walking.gait import nominal_feet
 from nao_walking.params import WalkParams
 from nao_walking.velocity_steps import VelocityCommand, velocity_plan
 from nao_walking.walk_controller import PHASE_STANDING
+from tf2_msgs.msg import TFMessage
 
 QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -82,6 +83,9 @@ def test_walk_one_metre_through_the_action(ros_node, tmp_path):
     ros_node.create_subscription(Odometry, "/ground_truth/odom", truths.append, QOS)
     ros_node.create_subscription(Odometry, "/odom", odoms.append, QOS)
     ros_node.create_subscription(SimStatus, "/sim/status", statuses.append, QOS)
+    footprints: list = []  # base_link -> base_footprint, from the walking node's /tf
+    ros_node.create_subscription(TFMessage, "/tf", lambda m: footprints.extend(
+        t for t in m.transforms if t.child_frame_id == "base_footprint"), QOS)
     client = ActionClient(ros_node, ExecuteFootsteps, "/execute_footsteps")
     params = WalkParams()
     left, right = nominal_feet()
@@ -136,6 +140,9 @@ def test_walk_one_metre_through_the_action(ros_node, tmp_path):
     assert np.diag(np.reshape(odoms[-1].pose.covariance, (6, 6))).tolist() == [
         0.001, 0.001, 0.001, 0.001, 0.001, 0.03]
     assert np.count_nonzero(odoms[-1].twist.covariance) == 6
+    # REP-120 base_footprint: below base_link on the floor, at its height above the soles
+    assert footprints and all(t.header.frame_id == "base_link" for t in footprints)
+    assert -0.40 < footprints[-1].transform.translation.z < -0.25
     moved = np.array([odom.x - odom_start.position.x, odom.y - odom_start.position.y])
     turn = yaw_of(odom_start.orientation) - start_yaw
     rotation = np.array([[math.cos(turn), -math.sin(turn)], [math.sin(turn), math.cos(turn)]])
