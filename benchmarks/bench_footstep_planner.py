@@ -387,7 +387,9 @@ def local_results(planner: FootstepPlanner, all_maps: dict, cycles: int, repeats
     source, request = all_maps["wall_gap_4x4"]
     load_before = load_average()
     runs = [bench_local(planner, source, request, cycles) for _ in range(repeats)]
-    return {"local_planner": runs, "local_planner_loadavg": [load_before, load_average()]}
+    return {"local_planner": runs, "local_planner_loadavg": [load_before, load_average()],
+            "local_planner_run": {"date": datetime.now(UTC).isoformat(),
+                                  "command": f"{COMMAND} --local-only"}}
 
 
 def sweep_main(planner: FootstepPlanner, all_maps: dict, names: list[str], repeats: int) -> int:
