@@ -415,6 +415,28 @@ def test_ctrl_c_during_send_goal_cancels_the_goal(action_server):
     assert action_server.wait_for_line("canceled", 10.0)
 
 
+def test_send_goal_ends_when_its_server_goes_away(tmp_path):
+    """A server that dies mid-goal leaves no result to wait for: exit 1 and the reason, not a
+    hang (the walking node stopped under a waiting `send_goal`, in a user's trial)."""
+    # its own action name: the module's server (the fixture) serves /cli_fibonacci
+    server = start_helper("cli_action_server_node.py", "cli_fibonacci_lost")
+    client = subprocess.Popen([NAO, "action", "send_goal", "/cli_fibonacci_lost",
+                               "test_msgs/action/Fibonacci", "{order: 40}", "-f"],
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        for line in client.stdout:  # the goal runs: its feedback streams
+            if "Feedback:" in line:
+                break
+        server.stop()
+        _, err = client.communicate(timeout=30)
+    finally:
+        if client.poll() is None:
+            client.kill()
+            client.communicate(timeout=10)
+    assert client.returncode == 1, err
+    assert "went away while the goal was running" in err and "Traceback" not in err, err
+
+
 def test_ctrl_c_while_send_goal_waits_for_its_server_exits_130():
     waiting = subprocess.Popen([NAO, "action", "send_goal", "/cli_nobody_serves",
                                 "test_msgs/action/Fibonacci", "{order: 3}", "--timeout", "60"],

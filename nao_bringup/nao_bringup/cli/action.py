@@ -9,6 +9,7 @@ status, as ros2cli does; its exit code is 0 only when the goal SUCCEEDED.
 from __future__ import annotations
 
 import argparse
+import time
 from typing import Any
 
 from nao_bringup.cli import _graph
@@ -56,7 +57,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    help="goal fields in YAML, e.g. \"{order: 5}\" (default: all defaults)")
     p.add_argument("-f", "--feedback", action="store_true", help="print the feedback")
     _graph.add_timeout(p, "for the action server and for the goal's acceptance",
-                       "; the result is awaited without limit (Ctrl-C stops waiting)")
+                       "; the result is awaited without limit (Ctrl-C cancels the goal), "
+                       "unless the server leaves the graph for 2 s (exit 1)")
     p.set_defaults(func=_send_goal)
 
 
@@ -167,10 +169,14 @@ def _send_goal(args: argparse.Namespace) -> int:
                 return 1
             print(f"Goal accepted with ID: {bytes(handle.goal_id.uuid).hex()}\n", flush=True)
             result = handle.get_result_async()
+            gone = _ServerWatch(client)
             try:
-                session.spin_until(result.done, None)
+                session.spin_until(lambda: result.done() or gone(), None)
             except KeyboardInterrupt:  # Ctrl-C: the goal must not go on without us (ros2cli)
                 return _cancel(session, handle, result)
+            if not result.done():
+                raise cli_error(f"action server '{name}' went away while the goal was running "
+                                f"(gone for {SERVER_GONE_AFTER:g} s): no result")
             response = result.result()
             print("Result:")
             print(_indented(message_to_yaml(response.result)))
@@ -184,6 +190,25 @@ def _send_goal(args: argparse.Namespace) -> int:
 
 
 CANCEL_TIMEOUT = 5.0  # s to wait for the cancel's answer and then for the final result
+SERVER_GONE_AFTER = 2.0  # s without an action server before a running goal counts as lost
+
+
+class _ServerWatch:
+    """Called while a result is awaited: True once the action server has been missing from
+    the graph for ``SERVER_GONE_AFTER`` s in a row (its process ended: no result will come)."""
+
+    def __init__(self, client: Any) -> None:
+        self.client = client
+        self.missing_since: float | None = None
+
+    def __call__(self) -> bool:
+        if self.client.server_is_ready():
+            self.missing_since = None
+            return False
+        now = time.monotonic()
+        if self.missing_since is None:
+            self.missing_since = now
+        return now - self.missing_since >= SERVER_GONE_AFTER
 
 
 def _cancel(session: CliSession, handle: Any, result: Any) -> int:

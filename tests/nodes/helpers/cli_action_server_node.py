@@ -3,7 +3,8 @@
 Publishes one feedback per term (one every 0.2 s) and succeeds with the sequence; a negative
 order aborts, an order above 40 is rejected, a cancel request is accepted (the goal then ends
 CANCELED with the terms so far; a multi-threaded executor serves it while a goal runs). Prints
-``ready`` once the server exists.
+``ready`` once the server exists. An argument serves another action name (rclpy's remapping
+rules do not reach an action's topics and services).
 """
 
 from __future__ import annotations
@@ -19,9 +20,9 @@ from test_msgs.action import Fibonacci
 
 
 class CliActionServer(Node):
-    def __init__(self) -> None:
+    def __init__(self, name: str = "cli_fibonacci") -> None:
         super().__init__("cli_test_action_server")
-        self.server = ActionServer(self, Fibonacci, "cli_fibonacci", self.execute,
+        self.server = ActionServer(self, Fibonacci, name, self.execute,
                                    goal_callback=self.on_goal,
                                    cancel_callback=lambda _: CancelResponse.ACCEPT,
                                    callback_group=ReentrantCallbackGroup())
@@ -48,8 +49,10 @@ class CliActionServer(Node):
 
 
 def main() -> None:
+    import sys
+
     rclpy.init(args=[])
-    node = CliActionServer()
+    node = CliActionServer(sys.argv[1] if len(sys.argv) > 1 else "cli_fibonacci")
     print("ready", flush=True)
     try:
         rclpy.spin(node, executor=MultiThreadedExecutor(num_threads=2))
