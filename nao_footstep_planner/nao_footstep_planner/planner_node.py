@@ -102,7 +102,7 @@ class PlannerNode(Node):
             return
         self.map_frames[kind] = msg.header.frame_id or "map"
         rows, cols = source.data.shape
-        self.get_logger().info(f"{kind} map {cols}x{rows} at {source.resolution} m in "
+        self.get_logger().info(f"{kind} map {cols}x{rows} at {source.resolution:.6g} m in "
                                f"'{self.map_frames[kind]}'")
 
     def on_tf(self, msg: TFMessage, static: bool = False) -> None:

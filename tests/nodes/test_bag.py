@@ -293,6 +293,10 @@ def test_record_max_duration_closes_the_bag(tmp_path):
     assert result.returncode == 0, result.stderr
     info = nao("bag", "info", "D", cwd=tmp_path)
     assert info.returncode == 0 and "Messages:          0" in info.stdout
+    # a named topic that never appears (a typo) is reported, not silently missing
+    typo = nao("bag", "record", "/odmo", "-o", "E", "--max-duration", "1", cwd=tmp_path)
+    assert typo.returncode == 0, typo.stderr
+    assert "Topic '/odmo' was named but never had a publisher" in typo.stderr
 
 
 @pytest.mark.parametrize("verb", ["info", "play", "reindex"])

@@ -415,6 +415,33 @@ def test_ctrl_c_during_send_goal_cancels_the_goal(action_server):
     assert action_server.wait_for_line("canceled", 10.0)
 
 
+def test_the_demo_talker_takes_parameters_while_it_runs():
+    """`nao param set` on the demo talker changes what it does (it used to report success and
+    keep its start values); a rate it can not use is refused with the reason."""
+    talker = subprocess.Popen([sys.executable, "-m", "nao_bringup.demo.talker_node",
+                               "--ros-args", "-r", "__node:=cli_demo_talker",
+                               "-r", "chatter:=/cli_demo_chatter", "-p", "rate:=20.0"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        ok("param", "set", "/cli_demo_talker", "message", "Changed", timeout=60)
+        echoed = ok("topic", "echo", "/cli_demo_chatter", "std_msgs/msg/String", "--once",
+                    "--timeout", "20")
+        assert "Changed: " in echoed, echoed
+        refused = nao("param", "set", "/cli_demo_talker", "rate", "-1.0")
+        assert refused.returncode == 1 and "rate must be > 0 Hz, got -1.0" in refused.stderr
+        integer = nao("param", "set", "/cli_demo_talker", "rate", "5")  # as ros2 param: a type
+        assert integer.returncode == 1 and "(write 5.0 for a double)" in integer.stderr
+        ok("param", "set", "/cli_demo_talker", "rate", "5.0")
+        assert ok("param", "get", "/cli_demo_talker", "rate").strip().endswith("5.0")
+    finally:
+        talker.send_signal(signal.SIGINT)
+        try:
+            talker.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            talker.kill()
+            talker.wait(timeout=10)
+
+
 def test_send_goal_ends_when_its_server_goes_away(tmp_path):
     """A server that dies mid-goal leaves no result to wait for: exit 1 and the reason, not a
     hang (the walking node stopped under a waiting `send_goal`, in a user's trial)."""

@@ -116,6 +116,11 @@ class RecorderNode(Node):
             if self.options.selection.selects(name):
                 self._subscribe(name)
 
+    def never_published(self) -> list[str]:
+        """Named topics that were neither recorded nor refused (no publisher appeared)."""
+        return sorted(self.options.selection.topics - set(self.subscriptions_by_topic)
+                      - self._ignored)
+
     def _ignore(self, name: str, reason: str) -> None:
         self._ignored.add(name)
         self.get_logger().warning(f"Not recording topic '{name}': {reason}")
@@ -216,6 +221,9 @@ def run_recorder(options: RecordOptions) -> int:
             node.flush_before_clock()
         info = writer.close()
         if node is not None:
+            for name in node.never_published():
+                print(f"Topic '{name}' was named but never had a publisher: nothing of it is "
+                      "in the bag", file=sys.stderr)
             node.destroy_node()
         print(f"Recording stopped: {info['message_count']} messages on "
               f"{len(info['topics_with_message_count'])} topics in '{options.output}'",

@@ -301,6 +301,8 @@ def _set(args: argparse.Namespace) -> int:
         result = client.set({args.parameter_name: value})[0]
         if not result.successful:
             reason = f": {result.reason}" if result.reason else ""
+            if "expected 'Type.DOUBLE' got 'Type.INTEGER'" in result.reason:
+                reason += f" (write {args.value}.0 for a double)"
             raise cli_error(f"setting parameter '{args.parameter_name}' failed{reason}")
         print("Set parameter successful")
         return 0

@@ -1,7 +1,7 @@
 """Echo service: a ``std_srvs/srv/Trigger`` server on ``echo`` that answers
 ``success: true`` and its ``reply`` parameter, counting the calls.
 
-Parameters:
+Parameters (may be set while it runs):
     reply (str): message of every response, default ``"echo"``.
 """
 
@@ -20,6 +20,12 @@ class EchoService(Node):
         self.reply = str(self.declare_parameter("reply", "echo").value)
         self.calls = 0
         self.service = self.create_service(Trigger, "echo", self.on_request)
+        self.add_post_set_parameters_callback(self.apply_parameters)
+
+    def apply_parameters(self, parameters) -> None:
+        for p in parameters:
+            if p.name == "reply":
+                self.reply = str(p.value)  # takes effect at the next call
 
     def on_request(self, _request: Trigger.Request,
                    response: Trigger.Response) -> Trigger.Response:

@@ -1,13 +1,14 @@
 """Talker: publishes ``std_msgs/String`` on ``chatter``.
 
-Parameters:
-    rate (float, Hz): publishing rate, default 2.0.
+Parameters (both may be set while it runs, e.g. ``nao param set /talker rate 5.0``):
+    rate (float, Hz): publishing rate, default 2.0; a rate <= 0 is refused.
     message (str): text before the counter, default ``"Hello World"``.
 """
 
 from __future__ import annotations
 
 import rclpy
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import String
 
@@ -24,6 +25,24 @@ class Talker(Node):
         self.count = 0
         self.publisher = self.create_publisher(String, "chatter", 10)
         self.timer = self.create_timer(1.0 / rate, self.publish)
+        self.add_on_set_parameters_callback(self.check_parameters)
+        self.add_post_set_parameters_callback(self.apply_parameters)
+
+    def check_parameters(self, parameters) -> SetParametersResult:
+        for p in parameters:
+            if p.name == "rate" and not (isinstance(p.value, float) and p.value > 0.0):
+                return SetParametersResult(successful=False,
+                                           reason=f"rate must be > 0 Hz, got {p.value}")
+        return SetParametersResult(successful=True)
+
+    def apply_parameters(self, parameters) -> None:
+        for p in parameters:
+            if p.name == "rate":
+                self.timer.cancel()
+                self.destroy_timer(self.timer)
+                self.timer = self.create_timer(1.0 / p.value, self.publish)
+            elif p.name == "message":
+                self.text = str(p.value)
 
     def publish(self) -> None:
         msg = String(data=f"{self.text}: {self.count}")

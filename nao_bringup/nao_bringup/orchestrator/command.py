@@ -6,7 +6,10 @@ No rclpy: this is plain string building plus executable lookup.
 
 from __future__ import annotations
 
+import difflib
+import importlib.util
 import os
+import pkgutil
 import re
 import shlex
 import sys
@@ -134,9 +137,14 @@ def build_argv(node: NodeSpec, system: SystemSpec, params_dir: Path,
     ``params_dir`` (see :func:`write_params_files`).
 
     Raises:
-        CommandError: the executable of a ``package`` + ``executable`` node is not found.
+        CommandError: the executable of a ``package`` + ``executable`` node is not found, or
+            the ``module`` of a node is not importable here (when neither the system nor
+            the node sets PYTHONPATH, the node's ``python -m`` sees this interpreter's
+            modules).
     """
     if node.module is not None:
+        if "PYTHONPATH" not in system.env and "PYTHONPATH" not in node.env:
+            check_module(node.module)
         program = [sys.executable, "-m", node.module]
     elif node.executable is not None:
         program = resolve_executable(node.package or "", node.executable)
@@ -147,6 +155,28 @@ def build_argv(node: NodeSpec, system: SystemSpec, params_dir: Path,
         use_sim_time = node.use_sim_time if node.use_sim_time is not None else system.use_sim_time
         argv += ros_arguments(node, write_params_files(node, params_dir, write), use_sim_time)
     return argv
+
+
+def check_module(module: str) -> None:
+    """Raise CommandError when ``python -m module`` would find no module (a typo in a
+    system file), with the nearest names of its package as a hint."""
+    try:
+        found = importlib.util.find_spec(module) is not None
+    except (ImportError, ValueError):  # a parent package that does not exist
+        found = False
+    if found:
+        return
+    parent, _, leaf = module.rpartition(".")
+    names: list[str] = []
+    try:
+        spec = importlib.util.find_spec(parent) if parent else None
+        if spec is not None and spec.submodule_search_locations:
+            names = [m.name for m in pkgutil.iter_modules(spec.submodule_search_locations)]
+    except (ImportError, ValueError):
+        pass
+    close = difflib.get_close_matches(leaf, names, n=1)
+    hint = f" (did you mean '{parent}.{close[0]}'?)" if close else ""
+    raise CommandError(f"no module named '{module}'{hint}")
 
 
 def build_env(system: SystemSpec, log_dir: Path, node: NodeSpec | None = None,

@@ -275,12 +275,13 @@ def run_mission(mission: Mission, runs_root: str | Path = "runs",
     spec = load_system_file(mission.system)
     plans, frame = mission_plans(mission, spec)
     wait = recorder_wait(spec) if mission.record else None  # its errors before a run folder
+    obstacles = world_obstacles(mission.world)  # (and an unknown world's)
     run_dir = new_run_dir(runs_root)
     summary = RunSummary(mission=mission, run_dir=run_dir)
     system = System(mission_system(mission, run_dir, spec, wait), log_dir=run_dir / "logs",
                     stream=True, echo_nodes=False)
     monitor = _Monitor()
-    summary.obstacles = world_obstacles(mission.world)
+    summary.obstacles = obstacles
     try:
         system.up()
         _Steps(mission, summary, system, monitor, progress, {p.index: p for p in plans},
@@ -307,14 +308,18 @@ def run_mission(mission: Mission, runs_root: str | Path = "runs",
 
 
 def world_obstacles(world: str) -> tuple[str, ...]:
-    """Names of the world's geoms (its obstacles: the floor is not one of them); none for a
-    world that does not load (the simulator then fails the mission anyway)."""
+    """Names of the world's geoms (its obstacles: the floor is not one of them).
+
+    Raises:
+        MissionError: the world does not load (a typo in ``--world``: the simulator would only
+            die with it, the reason in its log).
+    """
     from nao_sim.world import WorldError, load_world
 
     try:
         return tuple(g.name for g in load_world(world).geoms)
-    except WorldError:
-        return ()
+    except WorldError as error:
+        raise MissionError(f"world: {error}") from None
 
 
 class _Steps:

@@ -67,3 +67,11 @@ def test_a_goto_mission_in_another_world_than_its_systems_map_is_refused(tmp_pat
     default = dataclasses.replace(load_mission("default"), world="office")
     plans, _ = mission_plans(default, load_system_file(default.system))
     assert len(plans) == 1
+
+
+def test_an_unknown_world_is_refused_before_the_run_folder(tmp_path):
+    mission = dataclasses.replace(load_mission("stand"), world="ofice")
+    runs = tmp_path / "runs"
+    with pytest.raises(MissionError, match="world: unknown world 'ofice'.*office"):
+        run_mission(mission, runs)
+    assert not runs.exists()

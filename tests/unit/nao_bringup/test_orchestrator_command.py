@@ -111,6 +111,22 @@ def test_unknown_executable_is_a_clear_error():
         resolve_executable("nao_bringup", "nope")
 
 
+def test_a_module_that_does_not_exist_is_refused_with_a_hint(tmp_path):
+    spec = system("""
+nodes:
+  - {name: talker, module: nao_bringup.demo.talker_nod}
+  - {name: other, module: no_such_package.node}
+  - {name: elsewhere, module: only_on_its_path.node, env: {PYTHONPATH: /opt/elsewhere}}
+""")
+    with pytest.raises(CommandError, match="no module named 'nao_bringup.demo.talker_nod' "
+                                           r"\(did you mean 'nao_bringup.demo.talker_node'\?\)"):
+        build_argv(spec.nodes[0], spec, tmp_path, write=False)
+    with pytest.raises(CommandError, match="no module named 'no_such_package.node'$"):
+        build_argv(spec.nodes[1], spec, tmp_path, write=False)
+    # a node with its own PYTHONPATH may find modules this interpreter does not
+    assert build_argv(spec.nodes[2], spec, tmp_path, write=False)[2] == "only_on_its_path.node"
+
+
 def test_backoff_doubles_up_to_the_cap_and_resets_after_a_stable_run():
     backoff = Backoff(initial=0.5, maximum=3.0, stable_after=10.0)
     assert [backoff.next_delay(0.1) for _ in range(5)] == [0.5, 1.0, 2.0, 3.0, 3.0]
