@@ -233,11 +233,16 @@ class WalkController:
         """
         if not self.started or not self.odometry.feet:
             return pose
-        feet = self.schedule.feet_at(self._x_time)
-        walking = body_pose(feet.left, feet.right)
-        odom = body_pose(self.odometry.feet["l"], self.odometry.feet["r"])
+        walking, odom = self._body_frames()
         dx, dy, dyaw = odom.relative(pose)
         return walking.compose(dx, dy, dyaw)
+
+    def _body_frames(self) -> tuple[FootPose, FootPose]:
+        """The body frame (between the feet) now, in the walking (pattern) frame and in the
+        leg-odometry frame: the pair that maps one frame onto the other."""
+        feet = self.schedule.feet_at(self._x_time)
+        return (body_pose(feet.left, feet.right),
+                body_pose(self.odometry.feet["l"], self.odometry.feet["r"]))
 
     def base_footprint(self) -> pin.SE3:
         """T_base_footprint of the last tick (REP-120; :func:`state_estimation.base_footprint`
@@ -253,9 +258,7 @@ class WalkController:
         (dx, dy) in the odometry's; vectors turn by the yaw between the two)."""
         if not self.started or not self.odometry.feet:
             return status
-        feet = self.schedule.feet_at(self._x_time)
-        walking = body_pose(feet.left, feet.right)
-        odom = body_pose(self.odometry.feet["l"], self.odometry.feet["r"])
+        walking, odom = self._body_frames()
         turn = odom.yaw - walking.yaw
         c, s = math.cos(turn), math.sin(turn)
 

@@ -173,16 +173,28 @@ def node_parameters(node: NodeSpec) -> dict:
     return flat
 
 
-def recorder_wait(spec: SystemSpec) -> int:
-    """The simulator's ``wait_for_subscribers`` plus one (the mission's bag recorder).
+def simulator_parameters(spec: SystemSpec) -> dict:
+    """The system's simulator parameters (flat).
+
+    Raises:
+        MissionError: unreadable simulator parameters.
+    """
+    try:
+        return node_parameters(spec.node(SIM_NODE))
+    except CourseError as error:
+        raise MissionError(str(error)) from None
+
+
+def recorder_wait(spec: SystemSpec, parameters: dict | None = None) -> int:
+    """The simulator's ``wait_for_subscribers`` plus one (the mission's bag recorder);
+    ``parameters``: the simulator's, if already read.
 
     Raises:
         MissionError: unreadable simulator parameters, or a value that is not an integer.
     """
-    try:
-        value = node_parameters(spec.node(SIM_NODE)).get("wait_for_subscribers", 1)
-    except CourseError as error:
-        raise MissionError(str(error)) from None
+    if parameters is None:
+        parameters = simulator_parameters(spec)
+    value = parameters.get("wait_for_subscribers", 1)
     if isinstance(value, bool) or not isinstance(value, int) or value < 0:
         raise MissionError(f"parameters of {SIM_NODE}: wait_for_subscribers must be an "
                            f"integer >= 0, got {value!r}")
@@ -198,18 +210,6 @@ def mission_plans(mission: Mission, spec: SystemSpec) -> tuple[list[WalkPlan], s
             (or no footstep planner), or a course the node's limits refuse.
     """
     check_system(mission, spec.name, {n.name for n in spec.nodes})
-    if mission.gotos:
-        # the system's map server and map -> odom are made for the world its simulator
-        # names: planning in another world would use the wrong map and a wrong goal error
-        try:
-            world = node_parameters(spec.node(SIM_NODE)).get("world")
-        except CourseError as error:
-            raise MissionError(str(error)) from None
-        if world is not None and str(world) != mission.world:
-            raise MissionError(
-                f"mission '{mission.name}' has goto steps, which plan on the map of system "
-                f"'{spec.name}', made for world '{world}' (its simulator's world), not "
-                f"'{mission.world}': use a system for that world")
     if not (mission.walks or mission.gotos):
         return [], "odom"
     try:
@@ -218,6 +218,22 @@ def mission_plans(mission: Mission, spec: SystemSpec) -> tuple[list[WalkPlan], s
     except CourseError as error:
         raise MissionError(str(error)) from None
     return plan_walks(mission, params), str(flat.get("odom_frame", "odom"))
+
+
+def check_world(mission: Mission, system: str, parameters: dict) -> None:
+    """Refuse goto steps in another world than the one the system's simulator names
+    (``parameters``: the simulator's): the system's map server and map -> odom are made for
+    that world, so planning elsewhere would use the wrong map and a wrong goal error.
+
+    Raises:
+        MissionError: the mission has gotos and the worlds differ.
+    """
+    world = parameters.get("world")
+    if mission.gotos and world is not None and str(world) != mission.world:
+        raise MissionError(
+            f"mission '{mission.name}' has goto steps, which plan on the map of system "
+            f"'{system}', made for world '{world}' (its simulator's world), not "
+            f"'{mission.world}': use a system for that world")
 
 
 def plan_request(step: GotoStep) -> PlanFootsteps.Request:
@@ -274,7 +290,10 @@ def run_mission(mission: Mission, runs_root: str | Path = "runs",
     """
     spec = load_system_file(mission.system)
     plans, frame = mission_plans(mission, spec)
-    wait = recorder_wait(spec) if mission.record else None  # its errors before a run folder
+    # the simulator's parameters, read once (their errors come before a run folder)
+    sim = simulator_parameters(spec) if mission.gotos or mission.record else {}
+    check_world(mission, spec.name, sim)
+    wait = recorder_wait(spec, sim) if mission.record else None
     obstacles = world_obstacles(mission.world)  # (and an unknown world's)
     run_dir = new_run_dir(runs_root)
     summary = RunSummary(mission=mission, run_dir=run_dir)

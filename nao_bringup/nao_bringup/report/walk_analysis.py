@@ -110,6 +110,12 @@ class WalkMetrics:
         return self.odometry_drift / self.distance if self.distance > 0 else 0.0
 
 
+def torso_offset(odometry: Track, plan_start: Sequence[float]) -> tuple[float, float, float]:
+    """The torso's pose in the body frame (between the feet) at the start of ``odometry``:
+    its first pose relative to ``plan_start`` (x, y, yaw in odom)."""
+    return compose(inverse(plan_start), (*odometry.xy[0], float(odometry.yaw[0])))
+
+
 def walk_metrics(truth: Track, odometry: Track, walking: WalkingTrace, start: float,
                  end: float, plan_start: Sequence[float], plan_end: Sequence[float]
                  ) -> WalkMetrics | None:
@@ -124,9 +130,7 @@ def walk_metrics(truth: Track, odometry: Track, walking: WalkingTrace, start: fl
         return None
     t0, t1 = float(odometry.t[0]), float(min(truth.t[-1], odometry.t[-1]))
     aligned = align(truth, odometry, t0)
-    torso_start = (*odometry.xy[0], float(odometry.yaw[0]))
-    offset = compose(inverse(plan_start), torso_start)
-    planned = compose(plan_end, offset)
+    planned = compose(plan_end, torso_offset(odometry, plan_start))
     end_xy, end_yaw = aligned.at(t1)
     odom_xy, _ = odometry.at(t1)
     stepping = np.isin(walking.phase, (PHASE_DOUBLE_SUPPORT, PHASE_SINGLE_SUPPORT))

@@ -22,6 +22,7 @@ from nao_bringup.report.walk_analysis import (
     align,
     compose,
     inverse,
+    torso_offset,
     transform_track,
     walk_metrics,
     wrap,
@@ -74,9 +75,9 @@ def goal_error(truth: Track, odometry: Track, start: float, end: float, goal: Se
     window, odom = truth.between(start, end), odometry.between(start, end)
     if not len(window) or not len(odom):
         return None
-    offset = compose(inverse(plan_start), (*odom.xy[0], float(odom.yaw[0])))
     xy, yaw = window.at(math.inf)
-    feet = compose((float(xy[0]), float(xy[1]), float(yaw)), inverse(offset))
+    feet = compose((float(xy[0]), float(xy[1]), float(yaw)),
+                   inverse(torso_offset(odom, plan_start)))
     return float(math.hypot(feet[0] - goal[0], feet[1] - goal[1])), abs(wrap(feet[2] - goal[2]))
 
 
