@@ -132,6 +132,26 @@ def test_footstep_plan_sequence_of_messages():
     assert built.steps[1].pose.orientation.w == 1.0  # unset nested fields keep defaults
 
 
+def test_a_flow_style_plan_is_one_line_that_makes_an_identical_goal():
+    """The README's shell recipe: ``echo /footstep_plan --once --flow-style`` prints the plan
+    on one line, and ``{plan: <that line>}`` is the ``ExecuteFootsteps`` goal of the same plan
+    (floats written as their shortest repr, so nothing is rounded)."""
+    from nao_msgs.action import ExecuteFootsteps
+
+    steps = []
+    for i in range(40):
+        step = Footstep(foot=i % 2, swing_height=0.02, step_duration=0.4)
+        step.pose.position.x, step.pose.position.y = i / 3.0, -1e-17 * i
+        step.pose.orientation.z, step.pose.orientation.w = 0.3826834323650898, 0.9238795325112867
+        steps.append(step)
+    plan = FootstepPlan(steps=steps, cost=8.763700000000002, epsilon=1.0, planner="arastar")
+    plan.header.frame_id = "map"
+    line = message_to_yaml(plan, flow_style=True)
+    assert line.count("\n") == 1
+    goal = message_from_yaml(ExecuteFootsteps.Goal, "{plan: " + line.strip() + "}")
+    assert goal.plan == plan
+
+
 def test_test_msgs_arrays_and_sequences_keep_dtypes_and_typecodes():
     arrays = message_from_dict(Arrays, {
         "int8_values": [-128, 0, 127], "uint64_values": [0, 1, 2**64 - 1],
