@@ -16,8 +16,8 @@ MODES = ("lockstep", "realtime", "fast")
 class NoiseParams:
     """Sensor noise (zero-mean Gaussian, standard deviations), drawn from the sim's seed.
 
-    Defaults are NAO-like: IMU figures from the HULKs NAO MuJoCo environment; FSR noise about
-    1% of the 25 N range; joint encoders noise-free unless asked (12-bit magnetic encoders are
+    Defaults are NAO-like: IMU figures from the HULKs NAO MuJoCo environment; FSR noise 0.05 N
+    (0.2 % of the 25 N range); joint encoders noise-free unless asked (12-bit magnetic encoders are
     far below the servo error).
     """
 
@@ -42,7 +42,7 @@ class DepthParams:
     fov_y: float = 45.0  # deg, vertical field of view
     min_range: float = 0.1  # m
     max_range: float = 4.0  # m
-    rate: float = 10.0  # Hz of sim time; 0 disables the sensor
+    rate: float = 10.0  # Hz of sim time (rounded to 1 / n control periods); 0 disables it
 
 
 @dataclass
@@ -52,8 +52,8 @@ class CameraParams:
     name: str = "CameraTop"  # MJCF camera
     width: int = 320  # pixels
     height: int = 240  # pixels
-    rate: float = 0.0  # Hz of sim time; 0 disables the camera (rendering costs ~60 ms/frame,
-    # done only while the image or camera_info topic has a subscriber)
+    rate: float = 0.0  # Hz of sim time (1 / n control periods); 0 disables it (rendering
+    # costs ~60 ms/frame, done only while the image or camera_info topic has a subscriber)
 
 
 @dataclass
@@ -66,7 +66,7 @@ class SimParams:
     mode: str = "lockstep"  # lockstep | realtime | fast
     timestep: float = 0.002  # s, physics step
     control_period: float = 0.01  # s, sensor/command cycle (NAO V6: 0.012)
-    status_rate: float = 10.0  # Hz of sim time for /sim/status
+    status_rate: float = 10.0  # Hz of sim time for /sim/status (1 / n control periods)
     lockstep_resend: float = 1.0  # s of wall time before the sensors of tick k are re-sent
     wait_for_subscribers: int = 1  # lockstep: /joint_states subscribers needed before tick 0
     start_delay: float = 0.5  # s of wall time from then to tick 0 (both sides finish matching)
@@ -87,7 +87,46 @@ class SimParams:
         if not math.isfinite(substeps) or abs(substeps - round(substeps)) > 1e-9 or substeps < 1:
             raise ValueError("control_period must be a positive multiple of timestep, got "
                              f"{self.control_period}")
+        for name in ("status_rate", "lockstep_resend", "start_delay", "fall_height",
+                     "depth.rate", "depth.min_range", "camera.rate", "noise.orientation_std",
+                     "noise.fsr_std", "noise.joint_position_std", "noise.joint_offset_std",
+                     "noise.depth_std"):
+            _at_least(name, self._value(name), 0.0)
+        for name in ("noise.gyro_std", "noise.accel_std"):
+            values = self._value(name)
+            if len(values) != 3:
+                raise ValueError(f"{name} must be 3 values (x, y, z), got {list(values)}")
+            for v in values:
+                _at_least(name, v, 0.0)
+        _at_least("wait_for_subscribers", self.wait_for_subscribers, 0, integer=True)
+        for name in ("depth.width", "depth.height", "camera.width", "camera.height"):
+            _at_least(name, self._value(name), 1, integer=True)
+        if not (_number(self.fall_tilt) and 0.0 < self.fall_tilt <= 180.0):
+            raise ValueError(f"fall_tilt must be in (0, 180] deg, got {self.fall_tilt}")
+        if not (_number(self.depth.fov_y) and 0.0 < self.depth.fov_y < 180.0):
+            raise ValueError(f"depth.fov_y must be in (0, 180) deg, got {self.depth.fov_y}")
+        if not (_number(self.depth.max_range) and self.depth.max_range > self.depth.min_range):
+            raise ValueError(f"depth.max_range must be a number above depth.min_range "
+                             f"({self.depth.min_range} m), got {self.depth.max_range}")
+
+    def _value(self, dotted: str):
+        value = self
+        for part in dotted.split("."):
+            value = getattr(value, part)
+        return value
 
     @property
     def substeps(self) -> int:
         return int(round(self.control_period / self.timestep))
+
+
+def _number(value) -> bool:
+    """A finite int or float (not a bool)."""
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)
+            and math.isfinite(value))
+
+
+def _at_least(name: str, value, low, integer: bool = False) -> None:
+    if not _number(value) or value < low or (integer and not isinstance(value, int)):
+        kind = "an integer" if integer else "a finite number"
+        raise ValueError(f"{name} must be {kind} >= {low}, got {value!r}")

@@ -39,6 +39,11 @@ class PostureInterpolator:
     """Targets over time from a start posture to ``params.keyframe``."""
 
     def __init__(self, params: PostureParams) -> None:
+        if not (math.isfinite(params.duration) and params.duration >= 0):
+            raise ValueError(f"duration must be a finite number of seconds >= 0, got "
+                             f"{params.duration}")
+        if not (math.isfinite(params.stiffness) and 0.0 <= params.stiffness <= 1.0):
+            raise ValueError(f"stiffness must be in [0, 1], got {params.stiffness}")
         self.params = params
         self.goal = keyframe_targets(params.keyframe)
         self.start: np.ndarray | None = None

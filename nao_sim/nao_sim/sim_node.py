@@ -87,14 +87,19 @@ class SimNode(Node):
         self.pub_depth = self.create_publisher(PointCloud2, "/depth/points", SENSOR_QOS)
         self.pub_status = self.create_publisher(SimStatus, "/sim/status", SENSOR_QOS)
         camera_on = self.params.camera.rate > 0
+        self.renderer = None
         if camera_on:  # at start: the first render would have raised mid-run
             camera = self.params.camera
             self.sim.check_camera(camera.name, camera.width, camera.height)
+            try:  # an OpenGL back end (MUJOCO_GL=egl on the CPU) is there: render once
+                self.render_image(conv.stamp_from_ns(0))
+            except Exception as error:  # noqa: BLE001 - mujoco.FatalError and GL errors
+                raise ValueError(f"camera.rate > 0 but offscreen rendering fails ({error}); "
+                                 "set MUJOCO_GL=egl (or osmesa) before the node starts") from None
         self.pub_image = (self.create_publisher(Image, "/camera/top/image_raw", SENSOR_QOS)
                           if camera_on else None)
         self.pub_camera_info = (self.create_publisher(CameraInfo, "/camera/top/camera_info",
                                                       SENSOR_QOS) if camera_on else None)
-        self.renderer = None
         self.create_subscription(JointCommand, "/joint_commands", self.on_command, COMMAND_QOS)
         self.create_service(ResetSimulation, "/sim/reset", self.on_reset)
 
@@ -117,6 +122,7 @@ class SimNode(Node):
 
         mode = self.params.mode
         self._reset_tick = 0  # commands for earlier ticks are dropped quietly
+        self._resent_tick = -1  # the last tick sent again (lockstep): its late answers too
         self._waiting = mode == "lockstep"
         self._subscribers_since: float | None = None
         # wall-clock timers: the simulator makes sim time, it must not wait for it (with
@@ -139,6 +145,8 @@ class SimNode(Node):
             return
         if msg.tick < self._reset_tick:
             return  # answers a tick before the last /sim/reset, for a robot no longer there
+        if msg.tick == self._resent_tick and msg.tick < self.sim.tick:
+            return  # a second answer to a resent tick: the first one already stepped it
         if self.params.mode == "lockstep" and msg.tick != self.sim.tick:
             self._report(False, f"stale command for tick {msg.tick} (now {self.sim.tick}; "
                                 "is the controller's control_period the simulator's "
@@ -210,6 +218,7 @@ class SimNode(Node):
             self.get_logger().fatal("NaN in the physics state; resetting the world")
             sim.reset(start_tick=sim.tick + self._reset_gap())  # controllers see the gap
             self.renderer = None
+            self._rtf_window.clear()  # the gap is not time the simulation ran
             self._reset_tick = sim.tick
         stamp = conv.stamp_from_ns(round(sim.time * 1e9))
         noise = params.noise
@@ -281,6 +290,7 @@ class SimNode(Node):
 
     def resend_tick(self) -> None:
         """Publish the kept messages of the current tick again (plus frames now wanted)."""
+        self._resent_tick = self.sim.tick
         for publisher, msg in list(self._tick_messages):
             publisher.publish(msg)
         self.publish_on_demand()
@@ -338,6 +348,7 @@ class SimNode(Node):
             return response
         self.renderer = None
         self._reset_tick = self.sim.tick
+        self._rtf_window.clear()  # the gap is not time the simulation ran
         self.publish_tick()
         response.success = True
         response.message = f"world '{self.sim.world.name}' running from tick {self.sim.tick}"

@@ -105,6 +105,10 @@ class NaoSimulation:
         add_to_spec(spec, new_world)
         model = spec.compile()
         model.opt.timestep = self.params.timestep
+        # MuJoCo resets the data to qpos0 by itself when a state goes NaN or huge (a silent
+        # teleport to the world's origin); the node's own reset (the world's spawn, a gap in
+        # sim time the controllers see) needs the NaN kept
+        model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
         key_name = keyframe or self.params.keyframe
         key_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_KEY, key_name)
         if key_id < 0:

@@ -9,6 +9,7 @@ posture.
 
 from __future__ import annotations
 
+import math
 import sys
 
 import numpy as np
@@ -33,7 +34,10 @@ class StandController(Node):
         super().__init__("stand_controller")
         defaults = to_flat(PostureParams()) | {"control_period": 0.01}
         flat = declare_flat(self, defaults)
-        self.period_ns = round(convert("control_period", flat.pop("control_period"), 0.01) * 1e9)
+        period = convert("control_period", flat.pop("control_period"), 0.01)
+        if not (math.isfinite(period) and period > 0):
+            raise ValueError(f"control_period must be a positive number of seconds, got {period}")
+        self.period_ns = round(period * 1e9)
         self.params = from_flat(PostureParams, flat)
         self.posture = PostureInterpolator(self.params)
         self.last_tick: int | None = None
@@ -57,15 +61,20 @@ class StandController(Node):
                 self.get_logger().error("joint_states lacks NAO joints; ignoring it",
                                         throttle_duration_sec=5.0)
                 return
-            if len(msg.position) != len(names):
-                self.get_logger().error("joint_states has names and positions of different "
-                                        "lengths; ignoring it", throttle_duration_sec=5.0)
-                return
             self._index, self._names = index, names
+        if len(msg.position) != len(names):  # checked on every message: a legal JointState
+            self.get_logger().error("joint_states has names and positions of different "
+                                    "lengths; ignoring it", throttle_duration_sec=5.0)
+            return
         restarted = self.last_tick is None or tick < self.last_tick or (
             tick - self.last_tick > round(1e9 / self.period_ns))
         if restarted:
-            self.posture.begin(np.asarray(msg.position)[self._index], t)
+            measured = np.asarray(msg.position)[self._index]
+            if not np.all(np.isfinite(measured)):
+                self.get_logger().error("joint_states has non-finite positions to start the "
+                                        "blend from; ignoring it", throttle_duration_sec=5.0)
+                return
+            self.posture.begin(measured, t)
         self.last_tick = tick
         command = self._command
         command.tick = tick

@@ -100,7 +100,7 @@ def load_world(name_or_path: str) -> World:
         path = Path(str(files("nao_sim").joinpath("worlds", f"{name_or_path}.yaml")))
     try:
         data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as error:
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as error:
         raise WorldError(f"cannot read world '{name_or_path}': {error}") from None
     return parse_world(data, source=str(path))
 
@@ -109,6 +109,8 @@ def _floats(value: Any, count: int | tuple[int, ...], what: str) -> tuple[float,
     counts = (count,) if isinstance(count, int) else count
     if not isinstance(value, (list, tuple)) or len(value) not in counts:
         raise WorldError(f"{what} must be a list of {' or '.join(map(str, counts))} numbers")
+    if any(isinstance(v, bool) for v in value):
+        raise WorldError(f"{what} must be numbers, not booleans")
     try:
         numbers = tuple(float(v) for v in value)
     except (TypeError, ValueError):
@@ -138,6 +140,8 @@ def parse_world(data: Any, source: str = "<world>") -> World:
     unknown = set(data) - {"name", "description", "spawn", "geoms"}
     if unknown:
         raise WorldError(f"{source}: unknown keys {sorted(unknown)}")
+    if not isinstance(data["name"], str) or not data["name"]:
+        raise WorldError(f"{source}: name must be a non-empty string")
     spawn_pose = _spawn(data.get("spawn"), f"{source}: spawn")
     geoms = []
     items = data.get("geoms") or []
@@ -150,6 +154,8 @@ def parse_world(data: Any, source: str = "<world>") -> World:
         unknown = set(item) - {"name", "type", "pos", "size", "yaw", "rgba"}
         if unknown:
             raise WorldError(f"{what}: unknown keys {sorted(unknown)}")
+        if not isinstance(item.get("name", ""), str):
+            raise WorldError(f"{what}: name must be a string")
         kind = item.get("type", "box")
         if kind not in GEOM_TYPES:
             raise WorldError(f"{what}: type must be one of {sorted(GEOM_TYPES)}")

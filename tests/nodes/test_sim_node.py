@@ -184,8 +184,9 @@ def test_realtime_mode_paces_to_the_wall_clock_and_counts_missed_commands(ros_no
 
 
 def test_stand_controller_survives_a_foreign_joint_state(ros_node):
-    """A hand-made /joint_states (another layout, stamp 0: a restart for the controller) is
-    refused with a log line; the node used the first message's layout and died of it."""
+    """A hand-made /joint_states (another layout, stamp 0: a restart for the controller), and
+    one with the known names but no positions, are refused with a log line; the node used the
+    first message's layout and died of it, and then of the empty one (IndexError)."""
     import subprocess
     import sys
     import time
@@ -207,6 +208,16 @@ def test_stand_controller_survives_a_foreign_joint_state(ros_node):
         full.header.stamp.nanosec = 10_000_000
         assert ros_node.spin_until(lambda: (joints.publish(full), len(commands) > count)[1],
                                    10.0)
+        # the same names without positions (legal in ROS), as a restart: 3 s later
+        empty = JointState(name=list(JOINT_NAMES))
+        empty.header.stamp.sec = 8
+        for _ in range(5):
+            joints.publish(empty)
+            time.sleep(0.05)
+        count = len(commands)
+        full.header.stamp.nanosec = 20_000_000
+        assert ros_node.spin_until(lambda: (joints.publish(full), len(commands) > count)[1],
+                                   10.0)
         assert stand.poll() is None
     finally:
         stand.terminate()
@@ -217,3 +228,30 @@ def test_stand_controller_survives_a_foreign_joint_state(ros_node):
             output, _ = stand.communicate(timeout=10)
     assert "Traceback" not in output, output
     assert "lacks NAO joints" in output, output
+    assert "names and positions of different lengths" in output, output
+
+
+def test_a_second_answer_to_a_resent_tick_is_not_a_rejected_command(ros_node, tmp_path):
+    """A controller that answers late gets its tick again (``lockstep_resend``) and answers
+    both copies; the late copy's answer is for the tick just stepped, not a stale command."""
+    import time
+
+    statuses: list[SimStatus] = []
+    ros_node.create_subscription(SimStatus, "/sim/status", statuses.append, 10)
+    commands = ros_node.create_publisher(JointCommand, "/joint_commands", QOS)
+    seen: list[int] = []
+
+    def answer(msg: JointState) -> None:
+        tick = round((msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec) / 1e7)
+        seen.append(tick)
+        if seen.count(tick) == 1 and len(set(seen)) % 20 == 5:
+            time.sleep(0.35)  # slow on every 20th tick: the simulator sends it again
+        commands.publish(JointCommand(tick=tick, name=["HeadYaw"], position=[0.0]))
+
+    ros_node.create_subscription(JointState, "/joint_states", answer, QOS)
+    with write_system(tmp_path, {"mode": "lockstep", "lockstep_resend": 0.2}, stand=False):
+        assert ros_node.spin_until(lambda: len(set(seen)) >= 60 and any(
+            s.tick >= 60 for s in statuses), 60.0)
+        assert len(seen) > len(set(seen)), "no tick was sent twice"
+        last = max(statuses, key=lambda s: s.tick)
+        assert last.rejected_commands == 0, last.last_command_error

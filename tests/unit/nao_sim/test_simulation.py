@@ -116,6 +116,19 @@ def test_same_seed_and_commands_give_identical_readings():
     assert not np.array_equal(run(3), run(4))
 
 
+def test_a_nan_in_the_physics_is_kept_for_the_node_to_see():
+    """MuJoCo's own auto-reset (to qpos0, the world's origin) is off: a diverged state stays
+    visible to ``has_nan``, and the node's reset puts the robot back on the world's spawn."""
+    sim = NaoSimulation(SimParams(mode="fast", world="office"))
+    spawn = sim.data.qpos[:2].copy()
+    sim.step()
+    sim.data.qvel[6] = np.nan
+    sim.step()
+    assert sim.has_nan()
+    sim.reset(start_tick=sim.tick + 200)  # what the node does
+    assert not sim.has_nan() and np.allclose(sim.data.qpos[:2], spawn)
+
+
 def test_bad_commands_never_reach_the_physics():
     sim = NaoSimulation(SimParams(mode="fast"))
     rng = np.random.default_rng(0)

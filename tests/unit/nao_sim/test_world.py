@@ -85,10 +85,21 @@ def test_occupancy_grid_marks_tall_geoms_only():
     ({"name": "w", "geoms": 5}, "geoms must be a list"),
     ({"name": "w", "geoms": [{"pos": [0, 0, 0], "size": [1, 1, 1], "rgba": [1, 0, 0, 2]}]},
      r"rgba values must lie in \[0, 1\]"),
+    ({"name": None}, "name must be a non-empty string"),
+    ({"name": "w", "spawn": {"yaw": True}}, "spawn must be numbers, not booleans"),
+    ({"name": "w", "geoms": [{"name": 3, "pos": [0, 0, 0], "size": [1, 1, 1]}]},
+     "geom 0: name must be a string"),
 ])
 def test_malformed_worlds_are_rejected(bad, reason):
     with pytest.raises(WorldError, match=reason):
         parse_world(bad)
+
+
+def test_a_world_file_that_is_not_text_names_the_world(tmp_path):
+    path = tmp_path / "binary.yaml"
+    path.write_bytes(b"name: w\n\xff\xfe\x00")
+    with pytest.raises(WorldError, match="cannot read world '.*binary.yaml'"):
+        load_world(str(path))
 
 
 def test_unknown_world_name():
