@@ -2,12 +2,14 @@
 
 ``SimParams(depth=DepthParams(width=160))`` flattens to ``{"depth.width": 160, ...}``, the
 names the node declares; :func:`from_flat` builds the dataclass back from the values the node
-received, converting tuples (ROS has no tuple type) and ints given for floats.
+received, converting tuples (ROS has no tuple type) and ints given for floats, and refusing
+NaN and infinities (no parameter here means "unlimited" by inf).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 from typing import Any, TypeVar
 
@@ -56,16 +58,25 @@ def convert(name: str, value: Any, default: Any) -> Any:
             raise ValueError(f"parameter '{name}' must be a bool")
         return value
     if isinstance(default, float):
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ValueError(f"parameter '{name}' must be a number")
+        if not _finite_number(value):
+            raise ValueError(f"parameter '{name}' must be a finite number, not {value!r}")
         return float(value)
     if isinstance(default, tuple):
         if not isinstance(value, (list, tuple)) or len(value) != len(default):
             raise ValueError(f"parameter '{name}' must be a list of {len(default)} values")
+        if not all(_finite_number(v) for v in value):
+            raise ValueError(f"parameter '{name}' must be {len(default)} finite numbers, not "
+                             f"{list(value)!r}")
         return tuple(float(v) for v in value)
     if not isinstance(value, type(default)):
         raise ValueError(f"parameter '{name}' must be of type {type(default).__name__}")
     return value
+
+
+def _finite_number(value: Any) -> bool:
+    """An int or a finite float, not a bool (NaN would pass every ``x <= 0`` check after)."""
+    return (isinstance(value, (int, float)) and not isinstance(value, bool)
+            and math.isfinite(value))
 
 
 def flatten_parameters(mapping: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:

@@ -18,7 +18,11 @@ def test_round_trip_with_dotted_names():
 
 
 @pytest.mark.parametrize("name, value", [("depth.width", "wide"), ("noise.gyro_std", [1.0]),
-                                         ("timestep", True), ("mode", 3)])
+                                         ("timestep", True), ("mode", 3),
+                                         ("timestep", float("nan")), ("fall_tilt", float("inf")),
+                                         ("noise.gyro_std", [0.1, float("nan"), 0.1]),
+                                         ("noise.gyro_std", ["1", "2", "3"]),
+                                         ("noise.gyro_std", [True, False, True])])
 def test_wrong_types_are_rejected(name, value):
     with pytest.raises(ValueError, match=name):
         from_flat(SimParams, {name: value})
