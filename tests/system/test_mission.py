@@ -187,3 +187,41 @@ def test_bad_mission_files_are_one_line_errors(tmp_path):
     result = nao_mission("--duration", "4", "-o", str(tmp_path), cwd=tmp_path, timeout=60)
     assert result.returncode != 0 and "missions without steps" in result.stderr
     assert not any(tmp_path.glob("2*")), "no run folder for a mission that cannot run"
+
+
+def test_a_terminated_mission_stops_its_nodes(tmp_path):
+    """SIGTERM (what ``timeout`` and CI send) ends ``nao mission`` as Ctrl-C does: every node
+    it started is gone (they run in sessions of their own and outlived the mission)."""
+    import os
+    import signal
+    import time
+
+    mission = tmp_path / "long_stand.yaml"
+    mission.write_text("name: long_stand\nsystem: sim_stand\nworld: empty\nduration: 3000.0\n"
+                       "timeout: 600.0\nrecord: false\nrender: false\n")
+    runs = tmp_path / "runs"
+    runner = subprocess.Popen([NAO, "mission", str(mission), "-o", str(runs)],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not list(runs.glob("*/logs/sim.log")):
+            time.sleep(0.5)
+        logs = list(runs.glob("*/logs/sim.log"))
+        assert logs, "the mission's simulator never started"
+        while time.monotonic() < deadline and "starting lockstep" not in logs[0].read_text():
+            time.sleep(0.5)
+        runner.send_signal(signal.SIGTERM)
+        output, _ = runner.communicate(timeout=60)
+    finally:
+        if runner.poll() is None:
+            runner.kill()
+            runner.communicate(timeout=10)
+    pids = [int(p) for p in re.findall(r"process started with pid \[(\d+)\]", output)]
+    assert len(pids) == 3, output[-2000:]  # sim, state publisher, stand controller
+    left = [pid for pid in pids if Path(f"/proc/{pid}").exists()
+            and "python" in Path(f"/proc/{pid}/cmdline").read_bytes().decode(errors="replace")]
+    for pid in left:  # a failed run must leave nothing behind
+        os.kill(pid, signal.SIGKILL)
+    assert not left, f"nodes left running: {left}"
+    assert runner.returncode == 130, output[-2000:]
+    assert "Traceback" not in output

@@ -11,7 +11,10 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import signal
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 from nao_bringup.cli import _graph
 
@@ -44,7 +47,8 @@ def run(args: argparse.Namespace) -> int:
                 raise CliError(f"--duration applies to missions without steps; mission "
                                f"'{mission.name}' has {len(mission.steps)} (edit its steps)")
             mission = dataclasses.replace(mission, duration=args.duration)
-        summary = run_mission(mission, args.output)
+        with _terminate_as_interrupt():
+            summary = run_mission(mission, args.output)
     except (MissionError, SystemFileError) as error:
         raise CliError(str(error)) from None
     print(f"[mission] {'success' if summary.success else 'FAILED'}: sim time "
@@ -56,3 +60,23 @@ def run(args: argparse.Namespace) -> int:
     print(summary.run_dir.resolve())
     sys.stdout.flush()
     return 0 if summary.success else 1
+
+
+@contextmanager
+def _terminate_as_interrupt() -> Iterator[None]:
+    """SIGTERM (``timeout``, CI, ``kill``) and SIGHUP (the terminal closed) stop a mission as
+    Ctrl-C does: the runner's clean-up stops every node. The nodes run in sessions of their
+    own, so without it they outlived a terminated mission. Later signals do nothing (the
+    clean-up is running)."""
+    def interrupt(_signum, _frame) -> None:
+        for signum in (signal.SIGTERM, signal.SIGHUP):
+            signal.signal(signum, lambda *_: None)
+        raise KeyboardInterrupt
+
+    previous = {signum: signal.signal(signum, interrupt)
+                for signum in (signal.SIGTERM, signal.SIGHUP)}
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
