@@ -81,9 +81,14 @@ def pose_to_msg(pose: FootPose) -> Pose:
     return msg
 
 
+UNIT_TOLERANCE = 0.01  # how far from 1 the IMU quaternion's norm may be (float32 sources)
+
+
 def sensors_from_msgs(joints: JointState, imu: Imu, pressure: FootPressure) -> Sensors:
     """One tick of sensors (times from the joint state stamp); raises ConversionError for a
-    non-finite value (one NaN would reach the leg odometry's feet and stay there)."""
+    non-finite value (one NaN would reach the leg odometry's feet and stay there) and for an
+    IMU orientation that is not a unit quaternion (pinocchio would normalise a zero one into
+    an upright torso, and fall detection would not see a fall)."""
     names = list(joints.name)
     positions = dict(zip(names, (float(v) for v in joints.position), strict=False))
     velocities = dict(zip(names, (float(v) for v in joints.velocity), strict=False)) \
@@ -99,6 +104,9 @@ def sensors_from_msgs(joints: JointState, imu: Imu, pressure: FootPressure) -> S
     for what, values in readings.items():
         if not all(math.isfinite(v) for v in values):
             raise ConversionError(f"non-finite {what}")
+    norm = math.sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z)
+    if abs(norm - 1.0) > UNIT_TOLERANCE:  # all zeros: REP-145's "no orientation"
+        raise ConversionError(f"the IMU orientation is not a unit quaternion (norm {norm:.3g})")
     return Sensors(stamp_ns(joints.header.stamp) * 1e-9, positions,
                    np.array([w.x, w.y, w.z]),
                    np.array([q.w, q.x, q.y, q.z]), float(pressure.left_total),

@@ -94,6 +94,7 @@ class WalkingNode(Node):
         self._last_tick: int | None = None
         self._last_cmd_vel: float | None = None
         self._last_torso: pin.SE3 | None = None
+        self._last_command: JointCommand | None = None  # the answer to tick _last_tick
         self._warned: dict[str, float] = {}
         self.now = 0.0
         self._goal: _Goal | None = None
@@ -114,7 +115,7 @@ class WalkingNode(Node):
         self.create_subscription(TFMessage, "/tf_static", self.on_tf_static, TF_STATIC_QOS)
         # Single-threaded: the action's execute coroutine awaits a future the tick completes.
         self.action = ActionServer(self, ExecuteFootsteps, "/execute_footsteps",
-                                   self.execute, goal_callback=lambda _goal: GoalResponse.ACCEPT,
+                                   self.execute, goal_callback=self.on_goal,
                                    cancel_callback=lambda _goal: CancelResponse.ACCEPT)
         self.get_logger().info(
             f"walking controller ready ({self.params.mode}, preview {self.params.preview.solver},"
@@ -140,10 +141,15 @@ class WalkingNode(Node):
     def process(self, joints: JointState, imu: Imu, pressure: FootPressure) -> None:
         stamp_ns = conv.stamp_ns(joints.header.stamp)
         tick = round(stamp_ns / self.period_ns)
+        if self._last_command is not None and tick == self._last_tick:
+            # the simulator sent this tick again (our answer was late or lost): the same
+            # answer, without stepping the controller, the odometry and /tf a second time
+            self.pub_command.publish(self._last_command)
+            return
         try:
             sensors = conv.sensors_from_msgs(joints, imu, pressure)
         except conv.ConversionError as error:
-            self._warn("sensors", f"skipping tick {tick}: {error}")
+            self._hold(tick, joints.header.stamp, f"skipping tick {tick}: {error}")
             return
         self.now = sensors.time
         restarted = self._last_tick is None or tick < self._last_tick or (
@@ -159,11 +165,12 @@ class WalkingNode(Node):
             self._check_cmd_vel_timeout(sensors.time)
             out = self.controller.tick(sensors)
         except (KeyError, ValueError) as error:
-            self._warn("tick", f"cannot control tick {tick}: {error}")
+            self._hold(tick, joints.header.stamp, f"cannot control tick {tick}: {error}")
             return
         status = self.controller.status_in_odom(out.status)  # the points in /odom's frame
         torso = self.controller.odom_torso
-        self.pub_command.publish(conv.command_to_msg(out, tick, joints.header.stamp))
+        self._last_command = conv.command_to_msg(out, tick, joints.header.stamp)
+        self.pub_command.publish(self._last_command)
         self.pub_state.publish(conv.state_to_msg(status, joints.header.stamp, self.odom_frame))
         twist = np.zeros(6)
         elapsed = 0.0 if restarted else (tick - self._last_tick) * self.params.control_period
@@ -180,6 +187,19 @@ class WalkingNode(Node):
         if status.phase == PHASE_FALLEN and status.message:
             self._warn("fallen", f"fallen: {status.message}")
         self._update_goal(status)
+
+    def _hold(self, tick: int, stamp, reason: str) -> None:
+        """A tick the controller cannot use: answer it with the last command (the posture
+        held), so that a lockstep simulator goes on (it waited for ever, re-sending the same
+        tick), and end a running plan."""
+        self._warn("tick", reason)
+        self._abort_goal(f"a tick could not be controlled: {reason}")
+        last = self._last_command
+        if last is not None:
+            command = JointCommand(tick=tick, name=last.name, position=last.position,
+                                   stiffness=last.stiffness)
+            command.header.stamp = stamp
+            self.pub_command.publish(command)
 
     # ----- velocity -------------------------------------------------------------------------
 
@@ -239,6 +259,14 @@ class WalkingNode(Node):
             moved.append(replace(step, pose=replace(step.pose, x=x, y=y, yaw=yaw, z=z)))
         return moved, ""
 
+    def on_goal(self, _goal) -> GoalResponse:
+        """One plan at a time: a goal sent while one runs is rejected (cancel the running one
+        first)."""
+        if self._goal is not None:
+            self.get_logger().warn("footstep plan rejected: another footstep plan is running")
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
     async def execute(self, goal_handle) -> ExecuteFootsteps.Result:
         """Validate and start a plan; the result is completed by the tick callback."""
         plan = goal_handle.request.plan
@@ -296,7 +324,10 @@ class WalkingNode(Node):
             else:
                 result.success = done == goal.count
                 result.message = "" if result.success else f"{done} of {goal.count} steps"
-                handle.succeed()
+                if result.success:
+                    handle.succeed()
+                else:  # a client that checks the status alone must not see SUCCEEDED
+                    handle.abort()
         else:
             return
         self._goal = None

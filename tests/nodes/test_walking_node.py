@@ -12,6 +12,7 @@ import time
 import numpy as np
 import pytest
 import yaml
+from action_msgs.msg import GoalStatus
 from nav_msgs.msg import Odometry
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
@@ -115,7 +116,17 @@ def test_walk_one_metre_through_the_action(ros_node, tmp_path):
         bad = send(client, tilted, feedback, 20.0)
         assert not bad.success and "step 2: sole tilted" in bad.message, bad.message
 
-        result = send(client, plan_message(steps), feedback, 240.0)
+        goal_future = client.send_goal_async(ExecuteFootsteps.Goal(plan=plan_message(steps)),
+                                             feedback_callback=feedback.append)
+        assert wait_until(goal_future.done, 20.0) and goal_future.result().accepted
+        result_future = goal_future.result().get_result_async()
+        # one plan at a time: a second goal is rejected while the first runs
+        second = client.send_goal_async(ExecuteFootsteps.Goal(plan=plan_message(steps)))
+        assert wait_until(second.done, 20.0)
+        assert not second.result().accepted
+        assert wait_until(result_future.done, 240.0), "no result in time"
+        assert result_future.result().status == GoalStatus.STATUS_SUCCEEDED
+        result = result_future.result().result
         assert result.success, result.message
         assert result.steps_done == len(steps)
         # Read the ground truth of the tick the walk ended on (messages may still be queued).
@@ -256,7 +267,9 @@ def test_sim_reset_aborts_the_walk_and_the_walk_starts_over(ros_node, tmp_path):
     ("nao_walking.walking_node", ["mode:=3"], "mode"),  # an int for a string parameter
     ("nao_walking.walking_node", ["pose_covariance_diagonal:=[0.1, 0.1]"],
      "pose_covariance_diagonal must be 6 finite variances"),
+    ("nao_walking.walking_node", ["fall.max_tilt:=.nan"], "fall.max_tilt"),  # NaN passed
     ("nao_footstep_planner.planner_node", ["lattice.angle_bins:=2"], "lattice.angle_bins"),
+    ("nao_footstep_planner.planner_node", ["search.time_limit:=.inf"], "search.time_limit"),
     ("nao_sim.sim_node", ["control_period:=-0.01"], "control_period"),
     ("nao_sim.sim_node", ["camera.rate:=5.0", "camera.width:=1280", "camera.height:=960"],
      "offscreen buffer"),
@@ -269,3 +282,59 @@ def test_bad_start_parameters_are_one_line_and_exit_1(module, arguments, reason)
     assert result.returncode == 1, result.stderr
     assert "Traceback" not in result.stderr, result.stderr
     assert "error: cannot start:" in result.stderr and reason in result.stderr, result.stderr
+
+
+def test_every_tick_gets_an_answer_once(ros_node, tmp_path):
+    """Sensors from the test (no simulator): a tick sent twice (a lockstep resend) gets the
+    same answer without a second /odom; a tick the controller cannot use (a zero IMU
+    quaternion) gets the held posture, so that a lockstep simulator is not left waiting."""
+    from sensor_msgs.msg import Imu, JointState
+
+    from nao_description.joints import ACTUATED_JOINT_NAMES, JOINT_NAMES
+    from nao_msgs.msg import FootPressure, JointCommand
+    from nao_sim.posture import keyframe_targets
+
+    commands: list[JointCommand] = []
+    odoms: list[Odometry] = []
+    ros_node.create_subscription(JointCommand, "/joint_commands", commands.append, QOS)
+    ros_node.create_subscription(Odometry, "/odom", odoms.append, QOS)
+    pubs = [ros_node.create_publisher(kind, topic, QOS) for kind, topic in (
+        (JointState, "/joint_states"), (Imu, "/imu/data"), (FootPressure, "/foot_pressure"))]
+    stand = dict(zip(ACTUATED_JOINT_NAMES, keyframe_targets("stand").tolist(), strict=True))
+
+    def send_tick(tick: int, upright: bool = True) -> JointCommand:
+        joints = JointState(name=list(JOINT_NAMES),
+                            position=[stand.get(n, stand["LHipYawPitch"]) for n in JOINT_NAMES])
+        imu = Imu()
+        imu.orientation.w = 1.0 if upright else 0.0
+        pressure = FootPressure(left_total=26.0, right_total=26.0, left_contact=True,
+                                right_contact=True)
+        count = len(commands)
+        for msg, pub in zip((joints, imu, pressure), pubs, strict=True):
+            msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(tick * 10_000_000,
+                                                                    1_000_000_000)
+            pub.publish(msg)
+        assert wait_until(lambda: len(commands) > count, 10.0), f"no answer to tick {tick}"
+        assert len(commands) == count + 1
+        return commands[-1]
+
+    nodes = [{"name": "walking", "module": "nao_walking.walking_node",
+              "parameters": ["package://nao_walking/config/walking.yaml"]}]
+    path = tmp_path / "walking_only.yaml"
+    path.write_text(yaml.safe_dump({"name": "walking_only", "use_sim_time": False,
+                                    "nodes": nodes}))
+    with load_system(path, log_dir=tmp_path / "log", stream=None):
+        assert wait_until(lambda: pubs[0].get_subscription_count() > 0, 30.0)
+        for tick in range(1, 31):
+            answer = send_tick(tick)
+            assert answer.tick == tick
+        assert wait_until(lambda: len(odoms) == 30, 5.0)
+        again = send_tick(30)  # the resend
+        assert again.tick == 30 and list(again.position) == list(answer.position)
+        time.sleep(0.3)
+        assert len(odoms) == 30  # the tick was not run (nor its odometry sent) twice
+        held = send_tick(31, upright=False)
+        assert held.tick == 31 and list(held.position) == list(answer.position)
+        assert send_tick(32).tick == 32
+    log = (tmp_path / "log" / "walking.log").read_text()
+    assert "not a unit quaternion" in log and "Traceback" not in log

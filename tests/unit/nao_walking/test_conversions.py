@@ -42,3 +42,12 @@ def test_a_non_finite_reading_is_refused(spoil, what):
     spoil(joints, imu, pressure)
     with pytest.raises(ConversionError, match=f"non-finite {what}"):
         sensors_from_msgs(joints, imu, pressure)
+
+
+@pytest.mark.parametrize("w, x", [(0.0, 0.0), (0.5, 0.0), (1.0, 0.3)])
+def test_an_imu_orientation_that_is_not_a_unit_quaternion_is_refused(w, x):
+    """All zeros is REP-145's "no orientation": normalised, it read as an upright torso."""
+    joints, imu, pressure = messages()
+    imu.orientation.w, imu.orientation.x = w, x
+    with pytest.raises(ConversionError, match="not a unit quaternion"):
+        sensors_from_msgs(joints, imu, pressure)
