@@ -74,8 +74,10 @@ def read_image(path: str | Path) -> Image:
         if wide.size and (wide.min() < 0 or wide.max() > 65535):
             raise ImageError(f"cannot read image '{path}': samples beyond 16 bits")
         return Image(wide.astype(np.uint16)[..., None], 65535, False, file_maxval)
-    if image.mode == "P":
-        image = image.convert("RGBA" if "transparency" in image.info else "RGB")
+    if image.mode == "P" or (image.mode in ("L", "RGB") and "transparency" in image.info):
+        # a palette, or a tRNS colour key on grey / RGB: transparency as an alpha channel
+        keyed = "transparency" in image.info
+        image = image.convert(("LA" if image.mode == "L" else "RGBA") if keyed else "RGB")
     elif image.mode not in ("L", "LA", "RGB", "RGBA"):
         image = image.convert("RGBA" if "A" in image.mode else "L")
     samples = np.asarray(image)

@@ -118,6 +118,10 @@ def _number(data: dict, key: str, path: Path, default: float | None = None) -> f
     return float(value)
 
 
+FLOAT32_TINY = float(np.finfo(np.float32).tiny)  # smallest normal float32
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
 def _finite(value: int | float) -> bool:
     """math.isfinite, False for an int too large for a float (instead of OverflowError)."""
     try:
@@ -130,6 +134,9 @@ def _info(data: dict, path: Path) -> GridInfo:
     resolution = _number(data, "resolution", path)
     if resolution <= 0:
         raise MapFileError(f"'{path}': 'resolution' must be positive")
+    if not FLOAT32_TINY <= resolution <= FLOAT32_MAX:  # MapMetaData.resolution is a float32
+        raise MapFileError(f"'{path}': 'resolution' {resolution:g} m does not fit the map "
+                           "message's float32 (it would arrive as 0 or inf)")
     origin = data.get("origin")
     if (not isinstance(origin, (list, tuple)) or len(origin) != 3
             or not all(isinstance(v, (int, float)) and not isinstance(v, bool)
@@ -237,6 +244,8 @@ def load_height_map(yaml_path: str | Path) -> HeightMapData:
         if (not isinstance(heights, np.ndarray) or heights.ndim != 2
                 or not np.issubdtype(heights.dtype, np.floating)):
             raise MapFileError(f"'{image_path}': a height array is a 2-D float array (.npy)")
+        if heights.size == 0:
+            raise MapFileError(f"'{image_path}': the height array is empty")
         if np.isinf(heights).any():
             raise MapFileError(f"'{image_path}': heights must be finite (NaN: unknown), found "
                                f"{int(np.isinf(heights).sum())} infinite")
@@ -261,9 +270,14 @@ def load_height_map(yaml_path: str | Path) -> HeightMapData:
             raise MapFileError(f"'{path}': 'unknown_value' must be an integer sample value in "
                                f"[0, {image.maxval}], got {unknown!r:.40}")
         values = image.samples[..., 0].astype(np.float64)
-        heights = (offset + values * scale).astype(np.float32)
+        heights = offset + values * scale
         if unknown is not None:
             heights[values == unknown] = np.nan
+        known = heights[~np.isnan(heights)]
+        if known.size and np.abs(known).max() > FLOAT32_MAX:
+            raise MapFileError(f"'{path}': height_offset + sample x height_scale leaves the "
+                               "float32 range (heights must be finite)")
+        heights = heights.astype(np.float32)
     return HeightMapData(heights[::-1].copy(), info)
 
 

@@ -8,6 +8,9 @@ Parameters:
 - ``frame_id`` (string, ``map``): header frame of both maps.
 - ``topic_name`` (``/map``) and ``height_topic_name`` (``/height_map``).
 
+All are read once, at start, and read-only (``param set`` is refused, not ignored); a value of
+the wrong type ends the node with one line.
+
 Both topics are reliable + transient local, depth 1, so late subscribers get the map. A file
 that cannot be loaded is reported in one log line and the process exits with code 1.
 """
@@ -21,11 +24,15 @@ from nav_msgs.msg import OccupancyGrid
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from nao_common.lean_spin_node import until_shutdown
+from nao_common.lean_spin_node import spin_waking, start_node, until_shutdown
+from nao_common.ros_params import declare_flat
 from nao_mapping.map_io import MapFileError, load_height_map, load_occupancy_map, resolve_path
 from nao_mapping.map_msgs import height_map_to_msg, occupancy_to_msg
 from nao_msgs.msg import HeightMap
 
+#: The parameters and their defaults (module docstring).
+PARAMETERS = {"yaml_filename": "", "height_map_yaml": "", "frame_id": "map",
+              "topic_name": "/map", "height_topic_name": "/height_map"}
 MAP_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
@@ -33,11 +40,12 @@ MAP_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 class MapServerNode(Node):
     def __init__(self) -> None:
         super().__init__("map_server")
-        occupancy_file = self.declare_parameter("yaml_filename", "").value
-        height_file = self.declare_parameter("height_map_yaml", "").value
-        frame_id = self.declare_parameter("frame_id", "map").value
-        topic = self.declare_parameter("topic_name", "/map").value
-        height_topic = self.declare_parameter("height_topic_name", "/height_map").value
+        params = declare_flat(self, PARAMETERS)  # read once: read-only
+        occupancy_file, height_file = params["yaml_filename"], params["height_map_yaml"]
+        frame_id = params["frame_id"]
+        topic, height_topic = params["topic_name"], params["height_topic_name"]
+        if not frame_id.strip("/"):
+            raise ValueError("frame_id must name a frame, not be empty")
         stamp = self.get_clock().now().to_msg()
         self._map_publishers = []
         if occupancy_file:
@@ -73,8 +81,11 @@ def main(args: list[str] | None = None) -> None:
     code = 0
     try:
         with until_shutdown():
-            node = MapServerNode()
-            rclpy.spin(node)
+            node = start_node(MapServerNode, "map_server")
+            if node is None:
+                code = 1
+            else:
+                spin_waking(node)  # its only entities are latched publishers
     except MapFileError as error:
         print(f"map_server: error: {error}", file=sys.stderr)
         code = 1

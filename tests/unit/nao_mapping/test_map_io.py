@@ -155,6 +155,8 @@ def test_height_map_round_trips(tmp_path):
     ({"mode": "binary"}, "'mode' must be one of trinary, scale, raw"),
     ({"image": "missing.png"}, "cannot read image"),
     ({"free_thresh": 0.9, "occupied_thresh": 0.1}, "free_thresh <= occupied_thresh"),
+    ({"resolution": 1e-300}, "does not fit the map message's float32"),
+    ({"resolution": 1e300}, "does not fit the map message's float32"),
 ])
 def test_bad_map_files_say_what_is_wrong(tmp_path, entries, message):
     path = write_map(tmp_path, np.zeros((2, 2)), **entries)
@@ -228,6 +230,28 @@ def test_bad_height_maps_say_what_is_wrong(tmp_path):
         load_height_map(height_yaml(tmp_path, "f.tiff"))
     with pytest.raises(MapFileError, match="'resolution' must be a finite number"):
         load_height_map(height_yaml(tmp_path, "h.png", resolution=10 ** 400))
+    np.save(tmp_path / "none.npy", np.zeros((0, 0), np.float32))
+    with pytest.raises(MapFileError, match="the height array is empty"):
+        load_height_map(height_yaml(tmp_path, "none.npy"))
+    with pytest.raises(MapFileError, match="leaves the float32 range"):
+        load_height_map(height_yaml(tmp_path, "h.png", height_scale=1e38))
+
+
+def test_a_colour_key_transparency_reads_as_unknown(tmp_path):
+    """A grey or RGB PNG with a tRNS colour key: the keyed pixels are transparent, so
+    unknown (-1) in scale mode, as nav2's alpha rule says (they read as opaque, 100)."""
+    import PIL.Image
+
+    PIL.Image.fromarray(np.array([[0, 100, 254]], np.uint8), "L").save(
+        tmp_path / "g.png", transparency=100)
+    rgb = np.zeros((1, 2, 3), np.uint8)
+    rgb[0, 1] = (10, 20, 30)
+    PIL.Image.fromarray(rgb, "RGB").save(tmp_path / "c.png", transparency=(10, 20, 30))
+    for image, expected in (("g.png", [[100, -1, 0]]), ("c.png", [[100, -1]])):
+        (tmp_path / "k.yaml").write_text(yaml.safe_dump(
+            {"image": image, "resolution": 0.05, "origin": [0, 0, 0], "mode": "scale",
+             "occupied_thresh": 0.65, "free_thresh": 0.196}))
+        assert load_occupancy_map(tmp_path / "k.yaml").data.tolist() == expected, image
 
 
 def test_saver_rounds_its_thresholds_like_nav2(tmp_path):
