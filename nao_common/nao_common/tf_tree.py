@@ -21,6 +21,8 @@ def matrix(translation: tuple[float, float, float],
     n = math.sqrt(x * x + y * y + z * z + w * w)
     if not math.isfinite(n) or n < 1e-9:
         raise ValueError("transform with an invalid quaternion")
+    if not all(math.isfinite(v) for v in translation):
+        raise ValueError("transform with a non-finite translation")
     x, y, z, w = x / n, y / n, z / n, w / n
     t = np.eye(4)
     t[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],

@@ -85,6 +85,9 @@ class WalkingNode(Node):
         self.base_frame = str(flat.pop("base_frame"))
         self.footprint_frame = str(flat.pop("footprint_frame"))  # "": not published
         self.feedback_period = convert("feedback_period", flat.pop("feedback_period"), 0.1)
+        if self.feedback_period <= 0:
+            raise ValueError(f"feedback_period must be positive [s], got "
+                             f"{self.feedback_period}")
         self.covariances = [covariance_diagonal(name, flat.pop(name))
                             for name in ("pose_covariance_diagonal", "twist_covariance_diagonal")]
         self.params = from_flat(WalkParams, flat)

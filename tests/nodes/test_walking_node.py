@@ -268,6 +268,7 @@ def test_sim_reset_aborts_the_walk_and_the_walk_starts_over(ros_node, tmp_path):
     ("nao_walking.walking_node", ["pose_covariance_diagonal:=[0.1, 0.1]"],
      "pose_covariance_diagonal must be 6 finite variances"),
     ("nao_walking.walking_node", ["fall.max_tilt:=.nan"], "fall.max_tilt"),  # NaN passed
+    ("nao_walking.walking_node", ["feedback_period:=0.0"], "feedback_period must be positive"),
     ("nao_footstep_planner.planner_node", ["lattice.angle_bins:=2"], "lattice.angle_bins"),
     ("nao_footstep_planner.planner_node", ["search.time_limit:=.inf"], "search.time_limit"),
     ("nao_sim.sim_node", ["control_period:=-0.01"], "control_period"),

@@ -63,3 +63,15 @@ def test_apply_planar_moves_and_turns_a_pose():
     assert (x, y, yaw, z) == pytest.approx((1.0, 3.0, 0.3 + math.pi / 2, 0.12))
     back = apply_planar(np.linalg.inv(t), x, y, yaw, z)
     assert back == pytest.approx((1.0, 0.0, 0.3, 0.02))
+
+
+@pytest.mark.parametrize("translation, quaternion, reason", [
+    ((0.0, math.nan, 0.0), (0.0, 0.0, 0.0, 1.0), "non-finite translation"),
+    ((0.0, 0.0, math.inf), (0.0, 0.0, 0.0, 1.0), "non-finite translation"),
+    ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0), "invalid quaternion"),
+])
+def test_a_transform_that_is_not_finite_is_refused(translation, quaternion, reason):
+    """A NaN /tf_static translation replaced a good map -> odom, and every map plan was then
+    refused with a misleading reason."""
+    with pytest.raises(ValueError, match=reason):
+        matrix(translation, quaternion)
