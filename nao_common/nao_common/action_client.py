@@ -7,9 +7,9 @@ in between; ``execute`` then finds no pending request, logs "Ignoring unexpected
 response. There may be more than one action server" and the caller's future never completes.
 This is ros2/rclpy#1123; the fix upstream (rclpy#1308, backported to Jazzy in #1519) holds
 one lock around sending-and-recording and around handling a response. The rclpy installed
-here (7.1.5) predates it, and the mission runner sends its goals from its main thread while
-its monitor node spins in a background thread; one mission in a fresh-clone test run hung
-to its timeout this way.
+here (ros-jazzy-rclpy 7.1.6, the package `rclpy` 7.1.5) predates it, and the mission runner
+sends its goals from its main thread while its monitor node spins in a background thread; one
+mission in a fresh-clone test run hung to its timeout this way.
 
 :class:`ActionClient` adds that lock. Only the goal, cancel and result responses are
 handled under it: those run no user code that awaits. Feedback and status are handled
