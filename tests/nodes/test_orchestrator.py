@@ -393,6 +393,25 @@ nodes:
     assert f"process has died [pid {first}, killed by SIGKILL" in log
 
 
+def test_readiness_watches_the_domain_the_nodes_are_in(tmp_path):
+    """``env: {ROS_DOMAIN_ID: null}`` puts the nodes in domain 0; the graph watcher looked in
+    the orchestrator's own domain and the node never became ready."""
+    (tmp_path / "system.yaml").write_text("""
+name: domain_zero
+env: {ROS_DOMAIN_ID: null}
+nodes:
+  - name: talker_domain_zero
+    module: nao_bringup.demo.talker_node
+    ready: {topic: chatter}
+    ready_timeout: 30
+""")
+    assert os.environ.get("ROS_DOMAIN_ID", "0") != "0"  # the test's own domain (conftest)
+    system = load_system(tmp_path / "system.yaml", log_dir=tmp_path / "logs", stream=None)
+    with system:
+        assert system.is_ready("talker_domain_zero")
+    assert system.exit_code == 0 and system.failure is None
+
+
 def test_a_second_request_before_the_stop_begins_still_escalates(tmp_path):
     """Two shutdown requests (Ctrl-C twice) in quick succession: the second skips the wait
     after SIGINT, also when both came before the stop began (it was lost then)."""

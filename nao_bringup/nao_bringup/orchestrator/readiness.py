@@ -22,8 +22,8 @@ from rclpy.context import Context
 from rclpy.signals import SignalHandlerOptions
 
 # Variables read by rcl/rmw when the context and participant are created.
-_DISCOVERY_VARS = ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_STATIC_PEERS", "ROS_LOCALHOST_ONLY",
-                   "RMW_IMPLEMENTATION", "FASTDDS_DEFAULT_PROFILES_FILE",
+_DISCOVERY_VARS = ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_STATIC_PEERS",
+                   "ROS_LOCALHOST_ONLY", "RMW_IMPLEMENTATION", "FASTDDS_DEFAULT_PROFILES_FILE",
                    "FASTRTPS_DEFAULT_PROFILES_FILE")
 
 
@@ -55,12 +55,11 @@ class GraphWatcher:
     """
 
     def __init__(self, env: Mapping[str, str]) -> None:
-        domain = env.get("ROS_DOMAIN_ID", "").strip()
         self._lock = threading.Lock()
         self._context = Context()
         with _environment(env):
+            # rcl reads ROS_DOMAIN_ID as set (or unset: domain 0) for the children
             rclpy.init(args=[], context=self._context,
-                       domain_id=int(domain) if domain.isdigit() else None,
                        signal_handler_options=SignalHandlerOptions.NO)
             self._node = rclpy.create_node(
                 f"_nao_up_graph_watcher_{os.getpid()}", context=self._context,
