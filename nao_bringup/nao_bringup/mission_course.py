@@ -28,6 +28,7 @@ from typing import Any
 
 import yaml
 
+from nao_bringup.yaml_errors import yaml_problem
 from nao_common.dataclass_params import flatten_parameters, from_flat
 from nao_walking.footsteps import FootPose, Footstep, other, validate_plan, wrap_angle
 from nao_walking.params import WalkParams
@@ -171,8 +172,9 @@ def flatten_params_file(text: str, node_name: str) -> dict[str, Any]:
     try:
         data = yaml.safe_load(text) or {}
     except yaml.YAMLError as error:
-        raise CourseError(f"parameters of {node_name}: invalid YAML: "
-                          f"{str(error).splitlines()[0]}") from None
+        where, problem = yaml_problem(error)
+        at = f" at line:column {where[1:]}" if where else ""
+        raise CourseError(f"parameters of {node_name}: invalid YAML{at}: {problem}") from None
     flat: dict[str, Any] = {}
     if not isinstance(data, Mapping):
         return flat

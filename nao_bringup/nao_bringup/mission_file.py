@@ -69,6 +69,7 @@ from nao_bringup.mission_goto import (
     plan_in_odom,
 )
 from nao_bringup.report.walk_analysis import WalkMetrics, compose, inverse
+from nao_bringup.yaml_errors import yaml_problem
 from nao_walking.footsteps import FootPose, Footstep
 from nao_walking.gait import nominal_feet
 from nao_walking.params import WalkParams
@@ -269,9 +270,7 @@ def load_mission(name: str = "default") -> Mission:
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f":{mark.line + 1}:{mark.column + 1}" if mark is not None else ""
-        problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+        where, problem = yaml_problem(error)
         raise MissionError(f"cannot read mission {path}{where}: invalid YAML: {problem}"
                            ) from None
     return parse_mission(data, str(path))

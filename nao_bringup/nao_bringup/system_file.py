@@ -22,6 +22,8 @@ from typing import Any, NoReturn
 
 import yaml
 
+from nao_bringup.yaml_errors import yaml_problem
+
 PACKAGE_URI = "package://"
 READY_KINDS = ("topic", "service", "log")
 DEFAULT_READY_TIMEOUT = 30.0  # s, from the node's first start
@@ -203,9 +205,7 @@ def load_system_file(path: str | os.PathLike[str]) -> SystemSpec:
     try:
         data = yaml.load(text, Loader=SystemFileLoader)
     except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f":{mark.line + 1}:{mark.column + 1}" if mark is not None else ""
-        problem = getattr(error, "problem", None) or str(error).splitlines()[0]
+        where, problem = yaml_problem(error)
         raise SystemFileError(f"{file}{where}: invalid YAML: {problem}") from None
     return parse_system(data, base_dir=file.parent, source=str(file), path=file)
 

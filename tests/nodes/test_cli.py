@@ -491,6 +491,20 @@ def test_ctrl_c_while_a_service_call_waits_exits_130():
 # ------------------------------------------------------------------------------ errors
 
 
+def test_param_load_refuses_unreadable_files_in_one_line(tmp_path):
+    """The file is read before any node is asked (a non-UTF-8 file was a traceback)."""
+    (tmp_path / "binary.yaml").write_bytes(b"\xff\xfe\x00bad")
+    (tmp_path / "broken.yaml").write_text("talker:\n  ros__parameters: {rate: [1,\n")
+    (tmp_path / "null.yaml").write_text("talker:\n  ros__parameters:\n    rate:\n")
+    for name, message in (("binary.yaml", "not a UTF-8 text file"),
+                          ("broken.yaml", "broken.yaml':3:1: expected the node content"),
+                          ("null.yaml", "parameter 'rate' has no value (null)")):
+        result = nao("param", "load", "/talker", str(tmp_path / name))
+        lines = result.stderr.strip().splitlines()
+        assert result.returncode != 0 and len(lines) == 1, result.stderr
+        assert lines[0].startswith("nao param: error: ") and message in lines[0], lines[0]
+
+
 @pytest.mark.parametrize(("args", "message"), [
     (["topic", "pub", "/x", "std_msgs/msg/String", "{data: [}"], "malformed YAML"),
     (["topic", "pub", "/x", "nao_msgs/msg/FootPressure", "{left: [1, 2]}"], "exactly 4"),

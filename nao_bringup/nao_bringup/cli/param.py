@@ -16,6 +16,7 @@ import yaml
 
 from nao_bringup.cli import _graph
 from nao_bringup.cli._graph import CliSession, cli_error
+from nao_bringup.yaml_errors import yaml_problem
 
 RESEND = 2.0  # s without an answer before a parameter request is sent again
 
@@ -357,11 +358,14 @@ def _dump(args: argparse.Namespace) -> int:
 def _parameters_from_file(path: Path, node_name: str) -> dict[str, Any]:
     """Flat ``{name: value}`` for ``node_name`` from a params file (``/**`` applies too)."""
     try:
-        document = yaml.safe_load(path.read_text())
+        document = yaml.safe_load(path.read_text(encoding="utf-8"))
     except OSError as error:
         raise cli_error(f"cannot read '{path}': {error.strerror}") from None
+    except UnicodeDecodeError:
+        raise cli_error(f"cannot read '{path}': not a UTF-8 text file") from None
     except yaml.YAMLError as error:
-        raise cli_error(f"malformed YAML in '{path}': {str(error).splitlines()[0]}") from None
+        where, problem = yaml_problem(error)
+        raise cli_error(f"malformed YAML in '{path}'{where}: {problem}") from None
     if not isinstance(document, dict):
         raise cli_error(f"'{path}' is not a params file (expected a mapping of node names)")
     namespace, name = _graph.split_node_name(node_name)
@@ -373,6 +377,10 @@ def _parameters_from_file(path: Path, node_name: str) -> dict[str, Any]:
             flat.update(_flatten(section["ros__parameters"]))
     if not flat:
         raise cli_error(f"'{path}' has no ros__parameters for '{full}' (nor for '/**')")
+    empty = sorted(name for name, value in flat.items() if value is None)
+    if empty:  # rcl refuses these in a params file too
+        raise cli_error(f"'{path}': parameter {', '.join(map(repr, empty))} has no value "
+                        "(null)")
     return flat
 
 
