@@ -165,6 +165,9 @@ def _package_dirs(package: str) -> list[Path]:
     return [files] if isinstance(files, Path) else []
 
 
+_SYSTEM_NAME = re.compile(r"^[A-Za-z0-9_-][A-Za-z0-9_.-]*$")
+
+
 def resolve_system_path(name: str) -> Path:
     """Path of the system file a user named: a path, a ``package://`` URI, or the bare name
     of a system shipped in ``nao_bringup/systems/`` (``demo`` means ``demo.yaml``)."""
@@ -173,6 +176,11 @@ def resolve_system_path(name: str) -> Path:
     path = Path(name).expanduser()
     if path.exists() or os.sep in name or name.endswith((".yaml", ".yml")):
         return path
+    shipped = sorted(p.stem for p in importlib.resources.files("nao_bringup").joinpath(
+        "systems").iterdir() if p.name.endswith(".yaml"))
+    if name not in shipped:
+        raise SystemFileError(f"unknown system '{name}' (not a file here, nor a shipped "
+                              f"system: {', '.join(shipped)})")
     return resolve_package_uri(f"{PACKAGE_URI}nao_bringup/systems/{name}.yaml")
 
 
@@ -227,6 +235,9 @@ def parse_system(data: Any, base_dir: Path, source: str = "<system>",
                      "sigterm_timeout", "sigkill_timeout"))
     default_name = path.stem if path is not None else "system"
     name = v.string(top.get("name", default_name), "name")
+    if not _SYSTEM_NAME.match(name):  # it names the default log folder
+        v.fail("name", f"'{name}' must be letters, digits, '_', '-' or '.', not starting with "
+                       "'.' (it names the log folder)")
     log_dir = top.get("log_dir")
     nodes_data = top["nodes"]
     if not isinstance(nodes_data, list) or not nodes_data:
@@ -273,6 +284,8 @@ def _parse_node(v: _Validator, data: Any, index: int, earlier: list[NodeSpec],
     package = node.get("package")
     executable = node.get("executable")
     cmd = node.get("cmd")
+    if (package is None) != (executable is None):
+        v.fail(where, "'package' and 'executable' go together")
     given = [key for key in ("module", "executable", "cmd") if node.get(key) is not None]
     if len(given) != 1:
         v.fail(where, "give exactly one of 'module', 'package' + 'executable' or 'cmd'"
@@ -281,12 +294,11 @@ def _parse_node(v: _Validator, data: Any, index: int, earlier: list[NodeSpec],
         module = v.string(module, f"{where}: module")
         if not _MODULE.match(module):
             v.fail(f"{where}: module", f"'{module}' is not a Python module name")
-    if (package is None) != (executable is None):
-        v.fail(where, "'package' and 'executable' go together")
     if package is not None:
         package = v.string(package, f"{where}: package")
         executable = v.string(executable, f"{where}: executable")
-    cmd_tuple = () if cmd is None else v.string_list(cmd, f"{where}: cmd", non_empty=True)
+    cmd_tuple = () if cmd is None else v.string_list(cmd, f"{where}: cmd", non_empty=True,
+                                                     scalars=True)  # as `arguments`
 
     namespace = v.string(node.get("namespace", ""), f"{where}: namespace", allow_empty=True)
     namespace = namespace.rstrip("/")

@@ -291,6 +291,8 @@ def test_param_list_get_set_dump(talker):
     assert "Set parameter successful" in set_gain
     gain, dump_text = ok_all(("param", "get", node, "gain"), ("param", "dump", node))
     assert gain.strip() == "Double value is: 2.5"
+    # an undeclared parameter: ros2 param get's answer and exit code 0
+    assert ok("param", "get", node, "no_such_parameter").strip() == "Parameter not set."
     dump = yaml.safe_load(dump_text)
     parameters = dump[node]["ros__parameters"]
     assert parameters["gain"] == 2.5
@@ -344,7 +346,11 @@ def test_interface_list_and_proto():
     assert "    nao_msgs/msg/FootstepPlan" in out.splitlines()
     assert "Services:" not in out
     assert "    std_srvs/srv/SetBool" in ok("interface", "list").splitlines()
-    assert yaml.safe_load(ok("interface", "proto", "std_srvs/srv/SetBool")) == {"data": False}
+    # as ros2 interface proto: quoted by default (a YAML string of the prototype)
+    quoted = ok("interface", "proto", "geometry_msgs/msg/Point")
+    assert quoted == '"x: 0.0\ny: 0.0\nz: 0.0\n"\n'
+    bare = ok("interface", "proto", "std_srvs/srv/SetBool", "--no-quotes")
+    assert yaml.safe_load(bare) == {"data": False}
 
 
 # ------------------------------------------------------------------------------ actions

@@ -465,3 +465,9 @@ def test_dry_run_prints_command_lines_and_starts_nothing(tmp_path):
     echo = next(line for line in lines if line.startswith("[echo_service] "))
     assert "-r __ns:=/demo" in echo and "-r echo:=ping" in echo
     assert not (tmp_path / "logs").exists()
+    # it checks what a real start checks: a readiness name rclpy refuses
+    (tmp_path / "bad_ready.yaml").write_text(
+        "nodes: [{name: a, cmd: [sleep, '1'], ready: {topic: 'bad name'}}]\n")
+    refused = subprocess.run([*UP, str(tmp_path / "bad_ready.yaml"), "--dry-run"],
+                             capture_output=True, text=True, timeout=GUARD)
+    assert refused.returncode == 1 and "is not a valid ROS name" in refused.stderr, refused

@@ -42,6 +42,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     p = verbs.add_parser("proto", help="print a YAML prototype of a message or request")
     p.add_argument("type")
+    p.add_argument("--no-quotes", action="store_true", help="without the outer quotes")
     p.set_defaults(func=_proto)
 
 
@@ -125,5 +126,7 @@ def _proto(args: argparse.Namespace) -> int:
         cls = cls.Request
     elif kind == "action":
         cls = cls.Goal
-    print(message_to_yaml(cls()), end="")
+    text = message_to_yaml(cls())
+    # as ros2 interface proto: the YAML in double quotes, ready to paste as a shell argument
+    print(text if args.no_quotes else f'"{text}"')
     return 0

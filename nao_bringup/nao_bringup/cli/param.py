@@ -282,8 +282,9 @@ def _list(args: argparse.Namespace) -> int:
 def _get(args: argparse.Namespace) -> int:
     def body(client: _ParameterClient) -> int:
         values = client.get([args.parameter_name])
-        if not values or values[0].type not in _VALUE_FIELDS:
-            raise cli_error(f"parameter '{args.parameter_name}' is not set on '{client.node}'")
+        if not values or values[0].type not in _VALUE_FIELDS:  # as ros2 param get: exit 0
+            print("None" if args.hide_type else "Parameter not set.")
+            return 0
         value = values[0]
         python_value = value_to_python(value)
         if args.hide_type:

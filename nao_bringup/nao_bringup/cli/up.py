@@ -66,7 +66,7 @@ def _dry_run(spec: SystemSpec, args: argparse.Namespace) -> int:
 
     from nao_bringup.cli.main import CliError
     from nao_bringup.orchestrator.command import CommandError, build_argv, describe_argv
-    from nao_bringup.orchestrator.system import default_log_dir
+    from nao_bringup.orchestrator.system import OrchestratorError, default_log_dir, ready_name
 
     log_dir = Path(args.log_dir) if args.log_dir else default_log_dir(spec)
     print(f"system '{spec.name}' ({len(spec.nodes)} nodes), log files in {log_dir}")
@@ -75,6 +75,11 @@ def _dry_run(spec: SystemSpec, args: argparse.Namespace) -> int:
             argv = build_argv(node, spec, log_dir / "params", write=False)
         except CommandError as error:
             raise CliError(f"node '{node.name}': {error}") from None
+        if node.ready is not None and node.ready.kind in ("topic", "service"):
+            try:
+                ready_name(node)  # as a real start checks it
+            except OrchestratorError as error:
+                raise CliError(str(error)) from None
         extras = {**spec.env, **node.env}
         env = " ".join(f"{k}={shlex.quote(v) if v is not None else '<unset>'}"
                        for k, v in extras.items())

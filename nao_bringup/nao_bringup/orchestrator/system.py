@@ -291,8 +291,7 @@ class System:
                          log_path=self.log_dir / f"{spec.name}.log",
                          backoff=Backoff(spec.respawn_delay, spec.respawn_max_delay))
             if spec.ready is not None and spec.ready.kind in ("topic", "service"):
-                node.ready_name = resolve_ros_name(spec.ready.value, spec.namespace, spec.name)
-                _check_ros_name(spec.name, spec.ready.kind, node.ready_name)
+                node.ready_name = ready_name(spec)
                 needs_graph = True
             elif spec.ready is not None:
                 node.pattern = re.compile(spec.ready.value)
@@ -493,14 +492,19 @@ def load_system(path: str | os.PathLike[str], **options: Any) -> System:
     return System(load_system_file(path), **options)
 
 
-def _check_ros_name(node: str, kind: str, name: str) -> None:
-    """A readiness topic or service name rclpy accepts, else an OrchestratorError before any
-    node starts (rclpy's own exception came out of ``nao up`` as a traceback, later)."""
+def ready_name(node: NodeSpec) -> str:
+    """The full name of a node's readiness topic or service, checked: an OrchestratorError
+    before any node starts unless rclpy accepts it (rclpy's own exception came out of ``nao
+    up`` as a traceback, later). ``nao up --dry-run`` checks it too."""
     from rclpy.validate_full_topic_name import validate_full_topic_name
 
+    kind = node.ready.kind
+    name = resolve_ros_name(node.ready.value, node.namespace, node.name)
     try:
         validate_full_topic_name(name, is_service=kind == "service")
+        return name
     except Exception as error:  # noqa: BLE001 - rclpy's InvalidTopicNameException and kin
-        reason = str(error).splitlines()[0]
-        raise OrchestratorError(f"node '{node}': ready {kind} '{name}' is not a valid ROS "
+        # its first line ends with ':' (the name and a caret follow)
+        reason = str(error).splitlines()[0].rstrip(": ")
+        raise OrchestratorError(f"node '{node.name}': ready {kind} '{name}' is not a valid ROS "
                                 f"name: {reason}") from None

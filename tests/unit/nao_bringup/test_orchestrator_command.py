@@ -202,6 +202,8 @@ def test_an_invalid_readiness_name_fails_before_any_node_starts(tmp_path, ready,
         f"nodes: [{{name: first, cmd: [touch, '{marker}']}}, "
         f"{{name: second, cmd: [sleep, '30'], ready: {ready}}}]"), tmp_path)
     system = System(spec, log_dir=tmp_path / "logs", stream=False)
-    with pytest.raises(OrchestratorError, match=f"ready {kind} .* is not a valid ROS name"):
+    with pytest.raises(OrchestratorError, match=f"ready {kind} .* is not a valid ROS name: "
+                                                r"\w.*[^:]$") as raised:  # the whole reason
         system.up()
     assert not marker.exists()
+    assert "\n" not in str(raised.value)

@@ -180,9 +180,23 @@ def test_ros_names_resolve_like_ros(name, expected):
     ("nodes: [{name: a, cmd: [x], parameters: ['package://nao_bringup/nope.yaml']}]",
      "not found"),
     ("- a\n- b", "the file: must be a mapping, not a list"),
+    ("nodes: [{name: a, package: demo}]", "'package' and 'executable' go together"),
+    ("name: x/../../y\nnodes: [{name: a, cmd: [x]}]", "name: 'x/../../y' must be letters"),
+    ("name: ''\nnodes: [{name: a, cmd: [x]}]", "name: "),
 ])
 def test_invalid_files_give_one_line_errors(text, expected):
     assert expected in error_of(text)
+
+
+def test_cmd_takes_numbers_as_arguments_do(tmp_path):
+    spec = parse_system(yaml.safe_load("nodes: [{name: a, cmd: [sleep, 10]}]"), tmp_path)
+    assert spec.nodes[0].cmd == ("sleep", "10")
+
+
+def test_an_unknown_system_name_lists_the_shipped_ones(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemFileError, match=r"unknown system 'nope' \(.*demo, .*navigate"):
+        load_system_file("nope")
 
 
 def test_yaml_syntax_error_names_the_line(tmp_path):
