@@ -152,7 +152,12 @@ def check_complete_bag(recording, name: str) -> None:
     assert info["version"] == 9 and info["storage_identifier"] == "mcap"
     counts = {t["topic_metadata"]["name"]: t["message_count"]
               for t in info["topics_with_message_count"]}
-    assert counts == {t: len(v["messages"]) for t, v in published.items()}
+    if counts != {t: len(v["messages"]) for t, v in published.items()}:  # which ones, then
+        received = by_topic(bag)
+        missing = {t: [i for i, m in enumerate(v["messages"]) if m not in received.get(t, [])]
+                   for t, v in published.items()}
+        raise AssertionError(f"{name}: counts {counts}; published messages missing (indices): "
+                             f"{ {t: i for t, i in missing.items() if i} }")
     assert info["message_count"] == sum(counts.values()) >= 1000
     # rosbags reads the same counts, types, hashes and QoS, and byte-identical payloads
     types = TypeDefinitions()

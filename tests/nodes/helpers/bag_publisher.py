@@ -118,7 +118,10 @@ def main() -> int:
                       flush=True)
                 return 1
             time.sleep(0.05)
-        time.sleep(0.5)  # let the subscribers' side of discovery settle as well
+        # let the subscribers' side of discovery settle as well: a volatile reader that matches
+        # the writer after a sample was sent never gets it (both recorders of one fresh-clone
+        # run missed one point cloud with 0.5 s here, on a loaded host)
+        time.sleep(1.5)
         print("READY", flush=True)
 
         def send(topic: str, msg) -> None:
