@@ -72,15 +72,17 @@ def covariance_diagonal(name: str, value) -> tuple[float, ...]:
     return values
 
 
+#: The node's own parameters beside WalkParams' (config/walking.yaml lists both).
+NODE_DEFAULTS = {"odom_frame": "odom", "base_frame": "base_link",
+                 "footprint_frame": "base_footprint", "feedback_period": 0.1,
+                 "pose_covariance_diagonal": list(ODOM_COVARIANCE),
+                 "twist_covariance_diagonal": list(ODOM_COVARIANCE)}
+
+
 class WalkingNode(Node):
     def __init__(self) -> None:
         super().__init__("walking")
-        defaults = to_flat(WalkParams()) | {"odom_frame": "odom", "base_frame": "base_link",
-                                            "footprint_frame": "base_footprint",
-                                            "feedback_period": 0.1,
-                                            "pose_covariance_diagonal": list(ODOM_COVARIANCE),
-                                            "twist_covariance_diagonal": list(ODOM_COVARIANCE)}
-        flat = declare_flat(self, defaults)
+        flat = declare_flat(self, to_flat(WalkParams()) | NODE_DEFAULTS)
         self.odom_frame = str(flat.pop("odom_frame"))
         self.base_frame = str(flat.pop("base_frame"))
         self.footprint_frame = str(flat.pop("footprint_frame"))  # "": not published

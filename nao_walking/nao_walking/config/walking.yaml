@@ -34,4 +34,8 @@ walking:
     cpg: {period: 0.7, lift: 0.1, push: 0.0, lateral: 0.12, max_swing: 0.12, ramp: 1.0}
     odom_frame: odom
     base_frame: base_link
-    feedback_period: 0.1
+    footprint_frame: base_footprint   # REP-120's, below base_link; "" leaves it out
+    feedback_period: 0.1              # s between two action feedbacks
+    # /odom covariance diagonals (x, y, z, roll, pitch, yaw): tune them to the robot
+    pose_covariance_diagonal: [0.001, 0.001, 0.001, 0.001, 0.001, 0.03]
+    twist_covariance_diagonal: [0.001, 0.001, 0.001, 0.001, 0.001, 0.03]
