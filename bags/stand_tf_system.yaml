@@ -2,7 +2,7 @@
 # simulator in realtime mode, so that the Python recorder keeps up with every topic (a
 # lockstep sim runs several times faster than real time here, and its recorder fell behind).
 name: sim_stand_realtime
-description: MuJoCo NAO (lockstep) + state publisher + stand controller
+description: MuJoCo NAO (realtime) + state publisher + stand controller
 use_sim_time: true
 env:
   MUJOCO_GL: egl

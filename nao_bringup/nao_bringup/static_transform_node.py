@@ -10,19 +10,21 @@ Parameters:
     x, y, z (float): translation [m] of the child in the parent frame.
     roll, pitch, yaw (float): rotation [rad], ROS fixed-axis RPY (R = Rz Ry Rx).
 
-Publishes ``/tf_static`` once (reliable, transient local, depth 1: late joiners get it).
+Publishes ``/tf_static`` once (reliable, transient local, depth 1: late joiners get it). The
+parameters are read once and read-only; a bad one ends the node with one line and exit 1.
 """
 
 from __future__ import annotations
 
 import math
+import sys
 
 import rclpy
 from geometry_msgs.msg import TransformStamped
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from nao_common.lean_spin_node import spin_waking, until_shutdown
+from nao_common.lean_spin_node import spin_waking, start_node, until_shutdown
 from nao_common.ros_params import declare_flat
 from nao_common.tf_tree import quaternion_from_rpy
 from tf2_msgs.msg import TFMessage
@@ -34,8 +36,8 @@ LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 class StaticTransformPublisher(Node):
     def __init__(self) -> None:
         super().__init__("static_transform_publisher")
-        parent = str(self.declare_parameter("frame_id", "map").value).lstrip("/")
-        child = str(self.declare_parameter("child_frame_id", "odom").value).lstrip("/")
+        frames = declare_flat(self, {"frame_id": "map", "child_frame_id": "odom"})  # read-only
+        parent, child = (str(frames[k]).lstrip("/") for k in ("frame_id", "child_frame_id"))
         values = declare_flat(self, dict.fromkeys(("x", "y", "z", "roll", "pitch", "yaw"), 0.0))
         bad = [name for name, value in values.items()
                if isinstance(value, bool) or not isinstance(value, (int, float))
@@ -64,15 +66,15 @@ def main(args: list[str] | None = None) -> None:
     node = None
     try:
         with until_shutdown():
-            node = StaticTransformPublisher()
-            spin_waking(node)  # an idle node must still end on SIGTERM
-    except ValueError as error:
-        print(f"static_transform_publisher: error: {error}")
-        raise SystemExit(2) from None
+            node = start_node(StaticTransformPublisher, "static_transform_publisher")
+            if node is not None:
+                spin_waking(node)  # an idle node must still end on SIGTERM
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+    if node is None:
+        sys.exit(1)
 
 
 if __name__ == "__main__":

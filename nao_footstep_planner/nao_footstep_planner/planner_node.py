@@ -14,7 +14,7 @@ Parameters: the dotted names of ``nao_footstep_planner.params.PlannerParams`` (b
 the aborting A* local planner is a library API, :class:`~nao_footstep_planner.local_planner.
 LocalPlanner`, that no service of this node runs; ``config/footstep_planner.yaml`` lists them
 with their defaults) plus ``publish_expanded`` (bool: also publish
-the expanded states; such requests run in the Python search core, 5-10 times slower than the
+the expanded states; such requests run in the Python search core, 5-15 times slower than the
 compiled one), ``warm_up`` (bool: build every step table at start-up) and
 ``transform_tolerance`` (s, 1.0: how far from the node's clock the stamp of a /tf transform on
 the way to the current feet may be; nav2's name). All are read once, at start: read-only.

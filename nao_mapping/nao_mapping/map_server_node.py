@@ -12,7 +12,8 @@ All are read once, at start, and read-only (``param set`` is refused, not ignore
 the wrong type ends the node with one line.
 
 Both topics are reliable + transient local, depth 1, so late subscribers get the map. A file
-that cannot be loaded is reported in one log line and the process exits with code 1.
+that cannot be loaded (a :class:`~nao_mapping.map_io.MapFileError`, a ValueError) ends the
+node with one line on stderr (``map_server: error: cannot start: ...``) and exit code 1.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from nao_common.lean_spin_node import spin_waking, start_node, until_shutdown
 from nao_common.ros_params import declare_flat
-from nao_mapping.map_io import MapFileError, load_height_map, load_occupancy_map, resolve_path
+from nao_mapping.map_io import load_height_map, load_occupancy_map, resolve_path
 from nao_mapping.map_msgs import height_map_to_msg, occupancy_to_msg
 from nao_msgs.msg import HeightMap
 
@@ -86,9 +87,6 @@ def main(args: list[str] | None = None) -> None:
                 code = 1
             else:
                 spin_waking(node)  # its only entities are latched publishers
-    except MapFileError as error:
-        print(f"map_server: error: {error}", file=sys.stderr)
-        code = 1
     finally:
         if node is not None:
             node.destroy_node()

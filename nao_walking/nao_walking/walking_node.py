@@ -10,10 +10,12 @@ published) in the same message. Serves the
 current step, in double support).
 
 Bad input: ``/cmd_vel`` with NaN stops the walk, values beyond the limits are clipped (both
-with a throttled warning); footstep plans in another frame, with malformed poses, or with
+with a throttled warning); a plan in a frame that ``/tf_static`` connects to ``odom`` (e.g.
+``map``) is moved into ``odom``, and plans in other frames, with malformed poses, or with
 unreachable or crossing steps are rejected with a result message; the controller only accepts
-plans while standing. A stamp jumping back or ahead by more than a second (``/sim/reset``)
-restarts the controller from the measured posture.
+plans while standing, one at a time (a second goal is rejected). A stamp jumping back or
+ahead by more than a second (``/sim/reset``) restarts the controller from the measured
+posture.
 """
 
 from __future__ import annotations

@@ -85,6 +85,6 @@ def test_bad_parameters_give_one_error_line(tmp_path, params, error):
     finally:
         if node.poll() is None:
             stop(node)
-    assert node.returncode == 2
-    assert f"static_transform_publisher: error: {error}" in out
+    assert node.returncode == 1  # as every node's bad start parameter (start_node)
+    assert f"static_transform_publisher: error: cannot start: {error}" in out
     assert "Traceback" not in out

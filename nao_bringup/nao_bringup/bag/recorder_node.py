@@ -11,8 +11,8 @@ from its own deep ``/clock`` subscription: rclpy's time source keeps only the ne
 (depth 1), so after the recorder was starved of CPU its clock jumped ahead of the messages still
 queued (a fresh clone's mission bag stamped its first messages 0.22 s late). The executor takes
 one message per ready subscription per round, so ``/clock`` and the data advance together.
-SIGINT/SIGTERM or ``--max-duration`` stop the node and close the bag (last chunk, summary,
-``metadata.yaml``).
+SIGINT, SIGTERM, SIGHUP (a closed terminal) or ``--max-duration`` stop the node and close
+the bag (last chunk, summary, ``metadata.yaml``).
 """
 
 from __future__ import annotations
