@@ -124,14 +124,14 @@ def recording(tmp_path_factory):
         recorders["C"].popen.send_signal(signal.SIGKILL)
         time.sleep(0.1)  # E is stopped by SIGINT while messages are still streaming in
         recorders["E"].popen.send_signal(signal.SIGINT)
-        time.sleep(0.3)
+        e_code = recorders["E"].stop()  # ended before the stream does, however slow it was
         (cwd / "signalled").touch()  # phase 2 streams on until now, however late we are
         assert publisher.stop() == 0, publisher.output
         codes = {"A": recorders["A"].stop(signal.SIGINT),
                  "B": recorders["B"].stop(signal.SIGTERM),
                  "C": recorders["C"].stop(),
                  "D": recorders["D"].stop(signal.SIGHUP),  # a closed terminal
-                 "E": recorders["E"].stop()}
+                 "E": e_code}
     finally:
         for proc in (*recorders.values(), publisher):
             proc.kill_if_running()
@@ -250,7 +250,7 @@ def test_play_is_byte_identical_latched_and_publishes_clock(recording, tmp_path)
                      *topic_args, "--latched", "/tf_static", "--clock"], tmp_path)
     listener.wait_for_line("READY")
     player = Proc([*NAO, "bag", "play", str(bag), "--loop", "--clock", "50",
-                   "--wait-for-subscribers", "30"], tmp_path)
+                   "--wait-for-subscribers", "30", "--delay", "1.5"], tmp_path)  # (matching)
     late = None
     try:
         listener.wait_for_line("GOT /tf_static")

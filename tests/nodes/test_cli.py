@@ -6,6 +6,7 @@ each test runs ``nao ...`` the way a user does and checks its output and exit co
 
 from __future__ import annotations
 
+import argparse
 import os
 import queue
 import re
@@ -100,8 +101,37 @@ def nao(*args: str, timeout: float = 60.0) -> subprocess.CompletedProcess:
     return subprocess.run([NAO, *args], capture_output=True, text=True, timeout=timeout)
 
 
+# Failure guards for the commands expected to succeed: the CLI's default waits (5 s for a
+# node, service or topic to appear) are a user's, and each `nao` call is a new DDS participant
+# that a loaded 2-core host may discover late (peers can answer only at their 3 s
+# announcement); the waits end as soon as the peer is there, and commands that give their own
+# limit keep it. (Listings spin a fixed time, so they are not stretched here.)
+GUARDS = {"--timeout": "30", "--max-wait-time-secs": "30"}
+
+
+def _options(args: tuple[str, ...]) -> set[str]:
+    """The option strings the ``nao`` subcommand of ``args`` (verb, and sub-verb) takes."""
+    from nao_bringup.cli.main import build_parser
+
+    parser = build_parser()
+    for word in args[:2]:
+        sub = next((a for a in parser._actions if isinstance(a, argparse._SubParsersAction)),
+                   None)
+        if sub is None or word not in sub.choices:
+            break
+        parser = sub.choices[word]
+    return {s for a in parser._actions for s in a.option_strings}
+
+
+def guarded(args: tuple[str, ...]) -> tuple[str, ...]:
+    accepted = _options(args)
+    extra = [part for option, value in GUARDS.items()
+             if option in accepted and option not in args for part in (option, value)]
+    return (*args, *extra)
+
+
 def ok(*args: str, timeout: float = 60.0) -> str:
-    result = nao(*args, timeout=timeout)
+    result = nao(*guarded(args), timeout=timeout)
     assert result.returncode == 0, f"nao {' '.join(args)}: {result.stderr}"
     assert "Traceback" not in result.stderr, result.stderr
     return result.stdout

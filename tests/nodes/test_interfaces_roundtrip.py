@@ -34,6 +34,12 @@ def echo_process(tmp_path_factory):
     cwd = tmp_path_factory.mktemp("echo")
     proc = subprocess.Popen([sys.executable, str(HELPERS / "interface_echo_node.py")], cwd=cwd,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    # its few hundred endpoints take a while on a loaded host: the tests' 20 s start after it
+    seen = []
+    for line in proc.stdout:  # (pytest's own timeout guards a node that never gets there)
+        seen.append(line)
+        if "ready" in line:
+            break
     yield proc
     proc.send_signal(signal.SIGINT)
     try:
@@ -41,6 +47,7 @@ def echo_process(tmp_path_factory):
     except subprocess.TimeoutExpired:
         proc.kill()
         output, _ = proc.communicate()
+    output = "".join(seen) + output
     assert "Traceback" not in output, output
 
 

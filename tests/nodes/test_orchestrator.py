@@ -253,6 +253,7 @@ nodes:
     cmd: [{sys.executable}, -c, "import time; print('working'); time.sleep(2); exit(3)"]
     ros_args: false
     required: true
+    after: [talker]   # the talker is up (past its imports) when the worker's exit stops it
 """)
     run = UpRun(tmp_path / "system.yaml", "--log-dir", str(tmp_path / "logs"))
     runs.append(run)

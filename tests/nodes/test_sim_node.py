@@ -55,6 +55,9 @@ def record(ros_node, tmp_path, run: str, until: float) -> dict[str, dict[int, by
         with write_system(tmp_path / run, {"seed": 5, "mode": "lockstep", "depth.rate": 10.0,
                                             "depth.width": 40, "depth.height": 30,
                                             "wait_for_subscribers": 2,
+                                            # our reader's side of the match may come after
+                                            # the writer's: tick 0 must still be ahead
+                                            "start_delay": 2.0,
                                             "noise.joint_position_std": 0.001}):
             assert ros_node.spin_until(lambda: max(joints, default=0) >= until * 1e9, 120.0)
     finally:

@@ -171,17 +171,24 @@ def test_cmd_vel_walks_and_bad_velocities_stop_safely(ros_node, tmp_path):
     pub = ros_node.create_publisher(Twist, "/cmd_vel", QOS)
 
     def drive(vx: float, seconds: float) -> None:
-        end = states[-1].header.stamp.sec + states[-1].header.stamp.nanosec * 1e-9 + seconds
-        deadline = time.monotonic() + 60.0 + 10.0 * seconds  # wall clock: a stalled sim
-        while True:
+        """Send vx every 0.1 s of sim time (the lockstep sim runs faster than the wall clock:
+        a fixed wall-clock period left gaps beyond the 0.5 s sim-time /cmd_vel timeout when
+        the test process was slow)."""
+        def now() -> float:
             stamp = states[-1].header.stamp
-            if stamp.sec + stamp.nanosec * 1e-9 >= end:
-                return
-            assert time.monotonic() < deadline, f"sim time stuck at {stamp.sec} s"
-            twist = Twist()
-            twist.linear.x = vx
-            pub.publish(twist)
-            time.sleep(0.05)
+            return stamp.sec + stamp.nanosec * 1e-9
+
+        end = now() + seconds
+        deadline = time.monotonic() + 60.0 + 10.0 * seconds  # wall clock: a stalled sim
+        sent = -math.inf
+        while now() < end:
+            assert time.monotonic() < deadline, f"sim time stuck at {now():.2f} s"
+            if now() - sent >= 0.1:
+                sent = now()
+                twist = Twist()
+                twist.linear.x = vx
+                pub.publish(twist)
+            time.sleep(0.002)
 
     with system(tmp_path):
         assert wait_until(lambda: states and truths and pub.get_subscription_count() > 0, 60.0)
@@ -325,7 +332,10 @@ def test_every_tick_gets_an_answer_once(ros_node, tmp_path):
     path.write_text(yaml.safe_dump({"name": "walking_only", "use_sim_time": False,
                                     "nodes": nodes}))
     with load_system(path, log_dir=tmp_path / "log", stream=None):
-        assert wait_until(lambda: pubs[0].get_subscription_count() > 0, 30.0)
+        # every path matched (all reliable with history: a late reader side is repaired)
+        assert wait_until(lambda: all(p.get_subscription_count() > 0 for p in pubs)
+                          and ros_node.count_publishers("/joint_commands") > 0
+                          and ros_node.count_publishers("/odom") > 0, 60.0)
         for tick in range(1, 31):
             answer = send_tick(tick)
             assert answer.tick == tick

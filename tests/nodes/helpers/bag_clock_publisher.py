@@ -45,7 +45,7 @@ def main() -> None:
         while min(clock.get_subscription_count(),
                   stamped.get_subscription_count()) < args.subscribers:
             time.sleep(0.05)
-        time.sleep(1.0)  # both sides finish matching
+        time.sleep(1.5)  # both sides finish matching (/clock is best effort: no repair)
         print("READY", flush=True)
         start = time.monotonic()
         for k in range(args.first_tick, args.first_tick + args.ticks):
