@@ -352,4 +352,8 @@ class NaoSimulation:
         return sorted(f"{names[g1]}|{names[g2]}" for g1, g2 in pairs)
 
     def has_nan(self) -> bool:
-        return not (np.all(np.isfinite(self.data.qpos)) and np.all(np.isfinite(self.data.qvel)))
+        """Whether the state diverged: a NaN, an infinity, or a value beyond MuJoCo's
+        ``mjMAXVAL`` (1e10) in qpos or qvel, what MuJoCo's own (disabled) auto-reset tests."""
+        d = self.data
+        return not (np.all(np.abs(d.qpos) <= mujoco.mjMAXVAL)
+                    and np.all(np.abs(d.qvel) <= mujoco.mjMAXVAL))  # False for NaN too

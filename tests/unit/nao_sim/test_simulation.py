@@ -127,6 +127,8 @@ def test_a_nan_in_the_physics_is_kept_for_the_node_to_see():
     assert sim.has_nan()
     sim.reset(start_tick=sim.tick + 200)  # what the node does
     assert not sim.has_nan() and np.allclose(sim.data.qpos[:2], spawn)
+    sim.data.qvel[0] = 1e12  # huge but finite: diverged too (MuJoCo's mjMAXVAL)
+    assert sim.has_nan()
 
 
 def test_bad_commands_never_reach_the_physics():
