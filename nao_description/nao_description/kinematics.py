@@ -173,16 +173,19 @@ class NaoKinematics:
         self._q = np.asarray(q, dtype=float)
         pin.computeJointJacobians(self.model, self.data, self._q)
         pin.updateFramePlacements(self.model, self.data)
+        self._jacobians_of_q = True
 
     def forward(self, q: np.ndarray) -> None:
-        """Compute only the placements of ``q`` (FK of joints and frames, no Jacobians)."""
+        """Compute only the placements of ``q`` (FK of joints and frames, no Jacobians: a
+        :meth:`frame_jacobian` after it raises until the next :meth:`update`)."""
         self._q = np.asarray(q, dtype=float)
         pin.forwardKinematics(self.model, self.data, self._q)
         pin.updateFramePlacements(self.model, self.data)
+        self._jacobians_of_q = False
 
     @property
     def q(self) -> np.ndarray:
-        """The configuration of the last :meth:`update`."""
+        """The configuration of the last :meth:`update` or :meth:`forward`."""
         return self._q
 
     def frame_id(self, name: str) -> int:
@@ -210,6 +213,9 @@ class NaoKinematics:
         Rows: linear velocity [m/s] of the frame origin and angular velocity [rad/s], both in
         world axes, per unit of ``v``. For the coupled HipYawPitch use ``J @ coupling``.
         """
+        if not self._jacobians_of_q:  # data.J would be of an older q than data.oMf
+            raise RuntimeError("frame_jacobian needs update(q): forward(q) computes no "
+                               "Jacobians")
         return pin.getFrameJacobian(self.model, self.data, self.frame_id(name), WORLD)
 
     def com(self) -> np.ndarray:

@@ -1,13 +1,14 @@
 """Core of the state publisher (no rclpy): joint angles -> transforms of the link tree.
 
-Like ``robot_state_publisher``: the transform of a link moved by a joint is published for every
-joint state received (``/tf``); the fixed frames once (``/tf_static``). Joint angles persist
-between messages, so a message may carry a subset of the joints. ``RHipYawPitch`` follows
-``LHipYawPitch`` when a message does not name it (the URDF mimic).
+Like ``robot_state_publisher``: a joint state gives the transforms (``/tf``) of the links its
+joints move, and only those (a link's transform depends on its own joint alone); the fixed
+frames are published once (``/tf_static``). A message may carry a subset of the joints.
+``RHipYawPitch`` follows ``LHipYawPitch`` when a message does not name it (the URDF mimic).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 import pinocchio as pin
@@ -35,16 +36,25 @@ class StatePublisherCore:
         return frozenset(self._angles)
 
     def update(self, positions: Mapping[str, float]) -> Transforms:
-        """Store the given angles [rad] and return the transforms of every link whose joint is
-        known: ``(parent, child, parentMchild)``. Unknown joint names are ignored."""
+        """Store the given angles [rad] and return the transforms ``(parent, child,
+        parentMchild)`` of the links that these joints move (with the mimic). Unknown joint
+        names are ignored.
+
+        Raises:
+            ValueError: a non-finite angle; nothing is stored then.
+        """
         leader, follower = COUPLED_JOINTS
-        for name, value in positions.items():
-            if name in JOINT_NAMES:
-                self._angles[name] = value
-        if leader in positions and follower not in positions:
-            self._angles[follower] = positions[leader]
+        given = {name: value for name, value in positions.items() if name in JOINT_NAMES}
+        if leader in given and follower not in given:
+            given[follower] = given[leader]
+        bad = sorted(name for name, value in given.items() if not math.isfinite(value))
+        if bad:
+            raise ValueError(f"non-finite joint angles: {', '.join(bad)}")
+        if not given:
+            return []
+        self._angles.update(given)
         self.kin.forward(self.kin.configuration(self._angles))
-        return [t for t in self.kin.link_transforms() if self._joint_of[t[1]] in self._angles]
+        return [t for t in self.kin.link_transforms() if self._joint_of[t[1]] in given]
 
     def static_transforms(self) -> Transforms:
         """Transforms of all fixed frames (MJCF sites) relative to their links."""

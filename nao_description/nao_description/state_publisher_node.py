@@ -44,6 +44,7 @@ class StatePublisher(Node):
         super().__init__("robot_state_publisher")
         self.core = StatePublisherCore()
         self._last_stamp: tuple[int, int] | None = None
+        self._sent_at_stamp: set[str] = set()  # links published at _last_stamp
         self.tf = self.create_publisher(TFMessage, "/tf", TF_QOS)
         self.tf_static = self.create_publisher(TFMessage, "/tf_static", LATCHED)
         self.description = self.create_publisher(String, "/robot_description", LATCHED)
@@ -67,11 +68,17 @@ class StatePublisher(Node):
             return
         if is_zero_stamp(msg.header.stamp):
             stamp = self.get_clock().now().to_msg()
-        elif (msg.header.stamp.sec, msg.header.stamp.nanosec) == self._last_stamp:
-            return  # a resent tick (a stalled lockstep): tf2 warns TF_REPEATED_DATA per link
         else:
             stamp = msg.header.stamp
-            self._last_stamp = (stamp.sec, stamp.nanosec)
+            key = (stamp.sec, stamp.nanosec)
+            if key != self._last_stamp:
+                self._last_stamp, self._sent_at_stamp = key, set()
+            # each link once per stamp: a resent tick (a stalled lockstep) would make tf2 warn
+            # TF_REPEATED_DATA per link, but another publisher's joints at the stamp are new
+            transforms = [t for t in transforms if t[1] not in self._sent_at_stamp]
+            if not transforms:
+                return
+            self._sent_at_stamp.update(t[1] for t in transforms)
         self.tf.publish(tf_message(transforms, stamp))
 
 

@@ -175,7 +175,9 @@ def test_partial_and_bad_joint_states(publisher: subprocess.Popen[str], probe: P
 
     rest = {n: 0.1 for n in JOINT_NAMES if n not in ("LHipYawPitch", "RHipYawPitch")}
     tree = _tree([probe.exchange(probe.joint_state(rest, 2003))])
-    assert len(tree) == len(LINKS) - 1  # remembered joints stay published
+    # only the links of the message's joints, as robot_state_publisher (the pelvises' joint
+    # was not in it: their old angle is not re-stamped as new)
+    assert set(tree) == {link.name for link in LINKS if link.parent} - {"LPelvis", "RPelvis"}
     # /tf arrives in order: a transform of the NaN message (stamp 6) would have come by now
     assert probe.tf_with_stamp(6) is None  # dropped, not kept as the knee's last angle
     assert probe.tf_with_stamp(5) is None
@@ -189,6 +191,11 @@ def test_partial_and_bad_joint_states(publisher: subprocess.Popen[str], probe: P
     probe.exchange(probe.joint_state(rest, 2004))
     assert sum(1 for m in probe.tf if m.transforms and m.transforms[0].header.stamp.sec == 2003
                ) == 1
+    # ... but other joints at that stamp (a second publisher) are new: they are published
+    hip = probe.joint_state({"LHipYawPitch": -0.2}, 2004)
+    probe.spin_until(lambda: any(t.child_frame_id == "LPelvis" for m in probe.tf
+                                 for t in m.transforms if t.header.stamp.sec == 2004),
+                     "the pelvises at the repeated stamp", tick=lambda: probe.joints.publish(hip))
 
     publisher.send_signal(signal.SIGINT)
     _, stderr = publisher.communicate(timeout=TIMEOUT)

@@ -209,3 +209,18 @@ def test_configuration_checks_its_input(kin: NaoKinematics) -> None:
     angles = np.linspace(-0.1, 0.1, 26)
     np.testing.assert_array_equal(kin.joint_positions(kin.configuration(angles)), angles)
     assert kin.joint_dict(kin.configuration({"LHipYawPitch": 0.2}))["RHipYawPitch"] == 0.2
+
+
+def test_frame_jacobian_after_forward_only_is_refused():
+    """forward() moves the placements but not data.J: a Jacobian then mixed two
+    configurations (neither J(q1) nor J(q2)); it is refused until the next update()."""
+    from nao_description.kinematics import NaoKinematics
+
+    kin = NaoKinematics()
+    kin.update(kin.neutral())
+    kin.frame_jacobian("l_sole")
+    kin.forward(kin.neutral())
+    with pytest.raises(RuntimeError, match="needs update"):
+        kin.frame_jacobian("l_sole")
+    kin.update(kin.neutral())
+    assert kin.frame_jacobian("l_sole").shape[0] == 6
