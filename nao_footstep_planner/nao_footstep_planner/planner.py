@@ -482,8 +482,11 @@ class FootstepPlanner:
         shape = self.lattice.reach.shape
         if not rectangles_apart(shape.corners(starts[LEFT], LEFT)[None],
                                 shape.corners(starts[RIGHT], RIGHT)[None], 0.0)[0]:
-            raise RequestError("start soles overlap: give start_left/start_right (sole poses) "
-                               "or set use_current_feet")
+            swapped = relative_pose(starts[RIGHT], starts[LEFT])[1] < 0.0
+            raise RequestError("start soles overlap" + (
+                ": the left sole is right of the right one (start_left and start_right "
+                "swapped?)" if swapped else ": give start_left/start_right (sole poses) or set "
+                "use_current_feet"))
         self._check_start_stance(starts)
         start_z = {side: self._foot_height(checker, f"start {SIDE_NAMES[side]} foot", pose, side)
                    for side, pose in starts.items()}
@@ -575,7 +578,11 @@ class FootstepPlanner:
                              for k in search.expanded]
         solution = search.solution
         if solution is None:
-            if search.stop_reason == "exhausted":
+            if search.stop_reason == "exhausted" and search.expansions == 0:
+                base.message = ("no path: no first step leads towards the goal (each one "
+                                "collides, or the heuristic's 2D field has no way from the start "
+                                "to the goal: the goal is walled off)")
+            elif search.stop_reason == "exhausted":
                 base.message = (f"no path: all {search.expansions} states reachable from the "
                                 f"start were expanded without reaching the goal")
             else:

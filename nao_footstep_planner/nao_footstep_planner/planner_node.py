@@ -2,9 +2,12 @@
 
 - Service ``/plan_footsteps`` (nao_msgs/PlanFootsteps): plans from the request's soles, or from
   the current ``l_sole``/``r_sole`` of ``/tf`` + ``/tf_static`` (``use_current_feet``), to the
-  goal (feet centre). Bad requests (NaN, unknown planner, no map yet, start or goal off the map
-  or in collision, no path, missing transforms, or /tf transforms more than
-  ``transform_tolerance`` from now) get ``success: false`` and the reason.
+  goal (feet centre). A goal (and the given soles) in another frame than the map's, e.g.
+  ``odom``, is moved into the map frame by ``/tf``; the plan is in the map frame. Bad
+  requests (NaN, unknown planner, no map yet, start or goal off the map or in collision, no
+  path, missing transforms, or /tf transforms more than ``transform_tolerance`` from now) get
+  ``success: false`` and the reason (a failed plan still reports its planning time and
+  expansions).
 - Publishes every plan on ``/footstep_plan`` (reliable, transient local, depth 1) and its feet
   (optionally the expanded states) on ``~/markers``.
 - Subscribes ``/map`` (nav_msgs/OccupancyGrid) and ``/height_map`` (nao_msgs/HeightMap),
@@ -34,7 +37,7 @@ from visualization_msgs.msg import MarkerArray
 from nao_common.dataclass_params import from_flat, to_flat
 from nao_common.lean_spin_node import spin_waking, start_node, until_shutdown
 from nao_common.ros_params import declare_flat
-from nao_common.tf_tree import TransformTree, matrix, planar_pose
+from nao_common.tf_tree import TransformTree, apply_planar, matrix, planar_pose
 from nao_footstep_planner.conversions import map_source, markers_msg, plan_msg, pose_2d
 from nao_footstep_planner.params import PlannerParams
 from nao_footstep_planner.planner import FootstepPlanner, PlanRequest, PlanResult
@@ -122,19 +125,20 @@ class PlannerNode(Node):
         """(x, y, yaw) of l_sole and r_sole in ``frame`` from /tf and /tf_static; raises
         LookupError when a chain is missing, or when a /tf transform on it is more than
         ``transform_tolerance`` [s] away from now (stale, or from before a clock reset)."""
+        return [planar_pose(self.transform(frame, name))[:3] for name in ("l_sole", "r_sole")]
+
+    def transform(self, target: str, source: str):
+        """``T_target_source`` from /tf and /tf_static; LookupError when the chain is missing
+        or a /tf transform on it is more than ``transform_tolerance`` [s] from now."""
         now = self.get_clock().now().nanoseconds * 1e-9
-        feet = []
-        for name in ("l_sole", "r_sole"):
-            t, stamps = self.tf.lookup_stamped(frame, name)
-            worst = max(stamps, key=lambda s: abs(now - s), default=now)
-            if abs(now - worst) > self.transform_tolerance:
-                raise LookupError(
-                    f"the transform from '{name}' to '{frame}' is stamped {worst:.3f} s, "
-                    f"{now - worst:.3f} s from now ({now:.3f} s): beyond transform_tolerance "
-                    f"{self.transform_tolerance:g} s (is its publisher running, on this "
-                    f"clock?)")
-            feet.append(planar_pose(t)[:3])
-        return feet
+        t, stamps = self.tf.lookup_stamped(target, source)
+        worst = max(stamps, key=lambda s: abs(now - s), default=now)
+        if abs(now - worst) > self.transform_tolerance:
+            raise LookupError(
+                f"the transform from '{source}' to '{target}' is stamped {worst:.3f} s, "
+                f"{now - worst:.3f} s from now ({now:.3f} s): beyond transform_tolerance "
+                f"{self.transform_tolerance:g} s (is its publisher running, on this clock?)")
+        return t
 
     # --- service ------------------------------------------------------------------------------
     def on_plan(self, request: PlanFootsteps.Request,
@@ -159,7 +163,10 @@ class PlannerNode(Node):
                 f"{result.planner}/{result.heuristic}: {len(result.steps)} steps, cost "
                 f"{result.cost:.3f}, ε {result.epsilon:.2f}, {result.expansions} expansions, "
                 f"{result.planning_time * 1e3:.0f} ms [{history}]")
-        else:
+        else:  # the work done is reported too
+            response.plan.planning_time = float(result.planning_time)
+            response.plan.expanded_states = int(result.expansions)
+            response.plan.planner = result.planner
             self.get_logger().warning(f"plan request failed: {result.message}")
         return response
 
@@ -171,19 +178,27 @@ class PlannerNode(Node):
         except ValueError as error:
             return PlanResult(False, str(error)), ""
         map_frame = self.map_frames[kind].lstrip("/")
-        given = request.goal.header.frame_id or map_frame
-        if given.lstrip("/") != map_frame:
-            return PlanResult(False, f"goal frame '{given}' is not the map frame "
-                                     f"'{map_frame}'; give the goal in '{map_frame}'"), map_frame
+        given = (request.goal.header.frame_id or map_frame).lstrip("/")
         frame = map_frame  # plans and markers: tf2 refuses frame ids with a leading '/'
+        # the goal (and given start soles) in another frame, e.g. odom, are moved into the
+        # map frame by /tf; the plan comes back in the map frame
+        poses = [pose_2d(p) for p in (request.goal.pose, request.start_left.pose,
+                                      request.start_right.pose)]
+        if given != map_frame:
+            try:
+                t_map_given = self.transform(map_frame, given)
+            except LookupError as error:
+                return PlanResult(False, f"goal frame '{given}' is not the map frame "
+                                         f"'{map_frame}' and /tf does not connect them "
+                                         f"({error})"), frame
+            poses = [apply_planar(t_map_given, *p)[:3] for p in poses]
+        goal, feet = poses[0], poses[1:]
         if request.use_current_feet:
             try:
                 feet = self.current_feet(frame)
             except LookupError as error:
                 return PlanResult(False, f"use_current_feet: {error}"), frame
-        else:
-            feet = [pose_2d(request.start_left.pose), pose_2d(request.start_right.pose)]
-        plan_request = PlanRequest(feet[0], feet[1], pose_2d(request.goal.pose),
+        plan_request = PlanRequest(feet[0], feet[1], goal,
                                    planner=request.planner,
                                    time_limit=float(request.time_limit),
                                    initial_epsilon=float(request.initial_epsilon),

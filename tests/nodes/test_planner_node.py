@@ -145,6 +145,19 @@ def test_plan_from_the_current_feet_on_tf(ros_node, tmp_path):
         assert response.success, response.message
         start = response.plan.start_left.pose.position
         assert (start.x, start.y) == pytest.approx((1.0, 3.05), abs=1e-9)
+        # a goal in odom is moved into the map frame by /tf (odom is 0.5 m ahead of map)
+        in_odom = request(goal=(2.0, 3.0, 0.0), use_current_feet=True)
+        in_odom.goal.header.frame_id = "odom"
+        moved = call(ros_node, client, in_odom)
+        assert moved.success and moved.plan.header.frame_id == "map", moved.message
+        last = moved.plan.steps[-2:]
+        assert 0.5 * (last[0].pose.position.x + last[1].pose.position.x) == pytest.approx(2.5)
+        # a failed request reports the work it did
+        short = call(ros_node, client, request(goal=(2.5, 3.0, 0.0), use_current_feet=True,
+                                               planner="astar",
+                                               time_limit=1e-6))
+        assert not short.success and "time limit" in short.message, short.message
+        assert short.plan.planning_time > 0 and short.plan.planner == "astar"
         # /tf (not static) replaces the soles: used while its stamps are within
         # transform_tolerance (1 s) of the planner's clock (here the wall clock), refused after
         tf = ros_node.create_publisher(TFMessage, "/tf", 10)

@@ -198,6 +198,8 @@ def test_nao_steps_can_not_clear_a_bar_across_the_corridor():
      "start left foot at (-0.600, 0.050) is outside the map"),
     ({"goal": (1.0, 0.5, 0.0)}, "goal left foot at (1.000, 0.550) is in collision"),
     ({"start_right": (0.0, 0.05, 0.0)}, "start soles overlap"),
+    ({"start_left": (0.0, -0.03, 0.0), "start_right": (0.0, 0.03, 0.0)},
+     "the left sole is right of the right one (start_left and start_right swapped?)"),
     ({"goal": (2.0, 0.0, 0.0), "time_limit": 1e-6, "planner": "astar",
       "heuristic": "euclidean"},  # a limit the set-up alone uses up, on any host
      "no plan found within the time limit"),
@@ -261,6 +263,8 @@ def test_a_wall_thinner_than_a_lattice_cell_on_a_finer_map_is_kept():
     result = planner.plan(PlanRequest((0.5, 1.05, 0.0), (0.5, 0.95, 0.0), (2.5, 1.0, 0.0),
                                       planner="weighted_astar", time_limit=20.0))
     assert not result.success and "no path" in result.message, result.message
+    # nothing expanded: said as such (it read "all 0 states reachable ... were expanded")
+    assert result.expansions == 0 and "walled off" in result.message, result.message
     grid[160:240, 300] = 0  # a 0.4 m gap: now a plan exists, and it uses the gap
     planner.set_occupancy_grid(MapSource(grid, 0.005))
     result = planner.plan(PlanRequest((0.5, 1.05, 0.0), (0.5, 0.95, 0.0), (2.5, 1.0, 0.0),
