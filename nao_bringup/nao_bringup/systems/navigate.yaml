@@ -31,6 +31,7 @@ nodes:
 
   - name: map_to_odom
     module: nao_bringup.static_transform_node
+    use_sim_time: false         # a static transform needs no clock (/clock cost it 11 % CPU)
     # the office spawn pose (nao_sim/worlds/office.yaml); odom starts between the soles
     parameters:
       - {frame_id: map, child_frame_id: odom, x: 1.0, y: 3.0, yaw: 0.0}
