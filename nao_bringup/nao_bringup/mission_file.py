@@ -534,7 +534,8 @@ def format_walk(walk: WalkResult, number: int, recorded: bool = True) -> list[st
                      f"{_pose_text(plan.end.x, plan.end.y, plan.end.yaw)} (odom) |")
     else:
         end = compose(info.odom_in_frame, (plan.end.x, plan.end.y, plan.end.yaw))
-        tries = f" ({info.attempts} requests)" if info.attempts > 1 else ""
+        tries = (f" ({info.attempts} requests: the first came before the feet were on /tf)"
+                 if info.attempts > 1 else "")
         lines.append(f"| plan | {info.describe()}{tries}; {plan.length:.2f} m along the feet "
                      f"centre's path, ends at {_pose_text(*end)} ({info.frame}) |")
         if walk.goal_error is not None:

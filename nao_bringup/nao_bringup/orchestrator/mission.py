@@ -422,7 +422,8 @@ class _Steps:
                     or attempts >= MAX_PLAN_ATTEMPTS):
                 break
             retry = time.monotonic() + PLAN_RETRY
-            if not self.wait(lambda retry=retry: time.monotonic() >= retry):
+            if not self.wait(lambda retry=retry: time.monotonic() >= retry,
+                             lambda: ", the feet are not on /tf yet: planning again"):
                 return False
         if not response.success:
             self.summary.error = f"goto failed: no plan: {' '.join(response.message.split())}"

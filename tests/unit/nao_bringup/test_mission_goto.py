@@ -199,7 +199,8 @@ def test_goto_report_has_the_plan_numbers_goal_error_and_contacts(tmp_path):
     assert "| result | success |" in report
     assert "## Walk 1: goto (2, 3) m, 0 deg (map)" in report
     assert (f"| plan | {count} steps from arastar in 2.05 s: cost 4.158, ε 1.14, 9520 states "
-            "expanded (2 requests); 1.00 m along the feet centre's path, ends at "
+            "expanded (2 requests: the first came before the feet were on /tf); 1.00 m along "
+            "the feet centre's path, ends at "
             "(2.000, 3.000) m, 0.0 deg (map) |") in report
     assert "| goal error | 0.010 m, heading 0.0 deg (feet centre at the end vs the goal, map: " \
            "the ground-truth torso less its offset at the start) |" in report
