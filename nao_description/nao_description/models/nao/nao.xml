@@ -61,7 +61,10 @@
         <position kp="2.044" forcerange="-0.292 0.292"/>
       </default>
       <default class="hip_yaw_pitch">
-        <joint armature="0.004" actuatorfrcrange="-8.37 8.37"/>
+        <!-- one motor for both joints (the equality below): its reflected inertia, damping and
+             friction split over the two, so the coupled motion sees them once -->
+        <joint armature="0.002" damping="0.542" frictionloss="0.015"
+               actuatorfrcrange="-8.37 8.37"/>
         <position kp="70.308" forcerange="-8.37 8.37"/>
       </default>
       <default class="hip_roll">
