@@ -406,7 +406,8 @@ nodes:
     ready: {topic: chatter}
     ready_timeout: 30
 """)
-    assert os.environ.get("ROS_DOMAIN_ID", "0") != "0"  # the test's own domain (conftest)
+    if os.environ.get("ROS_DOMAIN_ID", "0") == "0":  # conftest draws 1-200 unless it is set
+        pytest.skip("the tests themselves run in domain 0: nothing to tell apart")
     system = load_system(tmp_path / "system.yaml", log_dir=tmp_path / "logs", stream=None)
     with system:
         assert system.is_ready("talker_domain_zero")
