@@ -16,7 +16,6 @@ parameters are read once and read-only; a bad one ends the node with one line an
 
 from __future__ import annotations
 
-import math
 import sys
 
 import rclpy
@@ -24,6 +23,7 @@ from geometry_msgs.msg import TransformStamped
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+from nao_common.dataclass_params import finite_number
 from nao_common.lean_spin_node import spin_waking, start_node, until_shutdown
 from nao_common.ros_params import declare_flat
 from nao_common.tf_tree import quaternion_from_rpy
@@ -39,9 +39,7 @@ class StaticTransformPublisher(Node):
         frames = declare_flat(self, {"frame_id": "map", "child_frame_id": "odom"})  # read-only
         parent, child = (str(frames[k]).lstrip("/") for k in ("frame_id", "child_frame_id"))
         values = declare_flat(self, dict.fromkeys(("x", "y", "z", "roll", "pitch", "yaw"), 0.0))
-        bad = [name for name, value in values.items()
-               if isinstance(value, bool) or not isinstance(value, (int, float))
-               or not math.isfinite(value)]
+        bad = [name for name, value in values.items() if not finite_number(value)]
         if bad or not parent or not child or parent == child:
             raise ValueError(f"bad static transform '{parent}' -> '{child}'"
                              + (f": not a finite number: {', '.join(bad)}" if bad else ""))

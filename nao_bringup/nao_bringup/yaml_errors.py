@@ -1,5 +1,5 @@
 """One-line descriptions of PyYAML errors, for the messages of every file this package reads
-(system files, missions, params files, message values)."""
+(system files, missions, params files; message_yaml words its own as "line L, column C")."""
 
 from __future__ import annotations
 

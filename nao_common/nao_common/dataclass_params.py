@@ -58,13 +58,13 @@ def convert(name: str, value: Any, default: Any) -> Any:
             raise ValueError(f"parameter '{name}' must be a bool")
         return value
     if isinstance(default, float):
-        if not _finite_number(value):
+        if not finite_number(value):
             raise ValueError(f"parameter '{name}' must be a finite number, not {value!r}")
         return float(value)
     if isinstance(default, tuple):
         if not isinstance(value, (list, tuple)) or len(value) != len(default):
             raise ValueError(f"parameter '{name}' must be a list of {len(default)} values")
-        if not all(_finite_number(v) for v in value):
+        if not all(finite_number(v) for v in value):
             raise ValueError(f"parameter '{name}' must be {len(default)} finite numbers, not "
                              f"{list(value)!r}")
         return tuple(float(v) for v in value)
@@ -73,8 +73,9 @@ def convert(name: str, value: Any, default: Any) -> Any:
     return value
 
 
-def _finite_number(value: Any) -> bool:
-    """An int or a finite float, not a bool (NaN would pass every ``x <= 0`` check after)."""
+def finite_number(value: Any) -> bool:
+    """An int or a finite float, not a bool (NaN would pass every ``x <= 0`` check after: the
+    test of every numeric parameter value)."""
     return (isinstance(value, (int, float)) and not isinstance(value, bool)
             and math.isfinite(value))
 

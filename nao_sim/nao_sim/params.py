@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from nao_common.dataclass_params import finite_number, to_flat
+
 MODES = ("lockstep", "realtime", "fast")
 
 
@@ -87,46 +89,36 @@ class SimParams:
         if not math.isfinite(substeps) or abs(substeps - round(substeps)) > 1e-9 or substeps < 1:
             raise ValueError("control_period must be a positive multiple of timestep, got "
                              f"{self.control_period}")
+        flat = to_flat(self)  # dotted names, as the node declares them
         for name in ("status_rate", "lockstep_resend", "start_delay", "fall_height",
                      "depth.rate", "depth.min_range", "camera.rate", "noise.orientation_std",
                      "noise.fsr_std", "noise.joint_position_std", "noise.joint_offset_std",
                      "noise.depth_std"):
-            _at_least(name, self._value(name), 0.0)
+            _at_least(name, flat[name], 0.0)
         for name in ("noise.gyro_std", "noise.accel_std"):
-            values = self._value(name)
+            values = flat[name]
             if len(values) != 3:
                 raise ValueError(f"{name} must be 3 values (x, y, z), got {list(values)}")
             for v in values:
                 _at_least(name, v, 0.0)
         _at_least("wait_for_subscribers", self.wait_for_subscribers, 0, integer=True)
         for name in ("depth.width", "depth.height", "camera.width", "camera.height"):
-            _at_least(name, self._value(name), 1, integer=True)
-        if not (_number(self.fall_tilt) and 0.0 < self.fall_tilt <= 180.0):
+            _at_least(name, flat[name], 1, integer=True)
+        if not (finite_number(self.fall_tilt) and 0.0 < self.fall_tilt <= 180.0):
             raise ValueError(f"fall_tilt must be in (0, 180] deg, got {self.fall_tilt}")
-        if not (_number(self.depth.fov_y) and 0.0 < self.depth.fov_y < 180.0):
+        if not (finite_number(self.depth.fov_y) and 0.0 < self.depth.fov_y < 180.0):
             raise ValueError(f"depth.fov_y must be in (0, 180) deg, got {self.depth.fov_y}")
-        if not (_number(self.depth.max_range) and self.depth.max_range > self.depth.min_range):
+        depth = self.depth
+        if not (finite_number(depth.max_range) and depth.max_range > depth.min_range):
             raise ValueError(f"depth.max_range must be a number above depth.min_range "
                              f"({self.depth.min_range} m), got {self.depth.max_range}")
-
-    def _value(self, dotted: str):
-        value = self
-        for part in dotted.split("."):
-            value = getattr(value, part)
-        return value
 
     @property
     def substeps(self) -> int:
         return int(round(self.control_period / self.timestep))
 
 
-def _number(value) -> bool:
-    """A finite int or float (not a bool)."""
-    return (isinstance(value, (int, float)) and not isinstance(value, bool)
-            and math.isfinite(value))
-
-
 def _at_least(name: str, value, low, integer: bool = False) -> None:
-    if not _number(value) or value < low or (integer and not isinstance(value, int)):
+    if not finite_number(value) or value < low or (integer and not isinstance(value, int)):
         kind = "an integer" if integer else "a finite number"
         raise ValueError(f"{name} must be {kind} >= {low}, got {value!r}")

@@ -9,7 +9,6 @@ posture.
 
 from __future__ import annotations
 
-import math
 import sys
 
 import numpy as np
@@ -35,7 +34,7 @@ class StandController(Node):
         defaults = to_flat(PostureParams()) | {"control_period": 0.01}
         flat = declare_flat(self, defaults)
         period = convert("control_period", flat.pop("control_period"), 0.01)
-        if not (math.isfinite(period) and period > 0):
+        if period <= 0:  # (convert refuses NaN and inf)
             raise ValueError(f"control_period must be a positive number of seconds, got {period}")
         self.period_ns = round(period * 1e9)
         self.params = from_flat(PostureParams, flat)
