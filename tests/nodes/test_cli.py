@@ -7,6 +7,7 @@ each test runs ``nao ...`` the way a user does and checks its output and exit co
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import queue
 import re
@@ -109,11 +110,16 @@ def nao(*args: str, timeout: float = 60.0) -> subprocess.CompletedProcess:
 GUARDS = {"--timeout": "30", "--max-wait-time-secs": "30"}
 
 
-def _options(args: tuple[str, ...]) -> set[str]:
-    """The option strings the ``nao`` subcommand of ``args`` (verb, and sub-verb) takes."""
+@functools.cache
+def _cli_parser() -> argparse.ArgumentParser:
     from nao_bringup.cli.main import build_parser
 
-    parser = build_parser()
+    return build_parser()
+
+
+def _options(args: tuple[str, ...]) -> set[str]:
+    """The option strings the ``nao`` subcommand of ``args`` (verb, and sub-verb) takes."""
+    parser = _cli_parser()
     for word in args[:2]:
         sub = next((a for a in parser._actions if isinstance(a, argparse._SubParsersAction)),
                    None)
