@@ -4,7 +4,10 @@ Our ``robot_state_publisher`` for the NAO (the model is built in, from the packa
 
 Topics:
     ``/joint_states`` (sub, ``sensor_msgs/JointState``, best effort depth 10 so that reliable
-    and best-effort publishers both match): angles of any subset of the 26 joints.
+    and best-effort publishers both match): angles of any subset of the 26 joints. Its QoS
+    can be overridden at start with the standard read-only parameters
+    ``qos_overrides./joint_states.subscription.{reliability,depth,history,durability}``
+    (e.g. reliable with a deep history, so that a replay loses nothing on a loaded host).
     ``/tf`` (pub, ``tf2_msgs/TFMessage``, reliable depth 100): per joint state, one message
     with ``parent link -> child link`` of every moved link whose joint is known, stamped with
     the joint state's stamp (or now when it is zero).
@@ -20,6 +23,7 @@ from __future__ import annotations
 import rclpy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos_overriding_options import QoSOverridingOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
@@ -51,8 +55,9 @@ class StatePublisher(Node):
         self.description.publish(String(data=nao_urdf()))
         stamp = self.get_clock().now().to_msg()
         self.tf_static.publish(tf_message(self.core.static_transforms(), stamp))
-        self.create_subscription(JointState, "/joint_states", self.on_joint_state,
-                                 JOINT_STATES_QOS)
+        self.create_subscription(
+            JointState, "/joint_states", self.on_joint_state, JOINT_STATES_QOS,
+            qos_overriding_options=QoSOverridingOptions.with_default_policies())
         self.get_logger().info("publishing /tf_static and /robot_description; "
                                "waiting for /joint_states")
 

@@ -201,3 +201,29 @@ def test_partial_and_bad_joint_states(publisher: subprocess.Popen[str], probe: P
     _, stderr = publisher.communicate(timeout=TIMEOUT)
     assert publisher.returncode == 0, stderr[-3000:]
     assert "Traceback" not in stderr
+
+
+@pytest.mark.parametrize("override, expected", [
+    ([], ReliabilityPolicy.BEST_EFFORT),
+    (["--ros-args", "-p", "qos_overrides./joint_states.subscription.reliability:=reliable",
+      "-p", "qos_overrides./joint_states.subscription.depth:=500"], ReliabilityPolicy.RELIABLE),
+])
+def test_joint_states_qos_can_be_overridden(tmp_path: Path, probe: Probe, override: list[str],
+                                            expected: ReliabilityPolicy) -> None:
+    process = subprocess.Popen(
+        [sys.executable, "-m", "nao_description.state_publisher_node", *override],
+        cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        def readers() -> list:
+            return [info for info in probe.node.get_subscriptions_info_by_topic("/joint_states")
+                    if info.node_name == "robot_state_publisher"]
+        probe.spin_until(lambda: bool(readers()), "the state publisher's /joint_states reader")
+        # (discovery carries the reliability, not the history depth)
+        assert readers()[0].qos_profile.reliability == expected
+        process.send_signal(signal.SIGINT)
+        _, stderr = process.communicate(timeout=TIMEOUT)
+        assert process.returncode == 0, stderr[-3000:]
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait(timeout=10)

@@ -50,9 +50,17 @@ def test_state_publisher_reproduces_the_recorded_tf(tmp_path):
               for d in recorded["/joint_states"]}
 
     system_file = tmp_path / "system.yaml"
+    # The state publisher's /joint_states reader is best effort with depth 10 by default; on a
+    # loaded host its history overflowed (CI: 396 of 418). Replay is a regression test, so it
+    # asks for what a replay needs through the standard QoS override parameters: a reliable
+    # reader and a player deep enough that no message is lost.
+    deep = {"reliability": "reliable", "history": "keep_last", "depth": 1000}
     system_file.write_text(yaml.safe_dump({"name": "replay", "use_sim_time": True, "nodes": [
         {"name": "state_publisher", "module": "nao_description.state_publisher_node",
+         "parameters": [{"qos_overrides": {"/joint_states": {"subscription": deep}}}],
          "ready": {"topic": "/robot_description"}}]}))
+    player_qos = tmp_path / "player_qos.yaml"
+    player_qos.write_text(yaml.safe_dump({"/joint_states": deep}))
     context = rclpy.context.Context()
     rclpy.init(context=context)
     node = Node("replay_tester", context=context)
@@ -79,6 +87,7 @@ def test_state_publisher_reproduces_the_recorded_tf(tmp_path):
             assert tf_subscription.get_publisher_count() > 0, "no /tf publisher matched"
             play = subprocess.run([NAO, "bag", "play", str(BAG), "--topics", "/joint_states",
                                    "--clock", "100", "--wait-for-subscribers", "30",
+                                   "--qos-profile-overrides-path", str(player_qos),
                                    "--delay", "1.0"],
                                   capture_output=True, text=True, timeout=120, cwd=tmp_path)
             assert play.returncode == 0, play.stderr
@@ -100,8 +109,7 @@ def test_state_publisher_reproduces_the_recorded_tf(tmp_path):
     actual = transforms_by_stamp(received)
     assert set(actual) <= played  # one /tf per played joint state, stamped with it
     common = sorted(set(expected) & set(actual))
-    # the state publisher's /joint_states reader is best effort: allow a rare lost message
-    assert len(common) >= 0.97 * len(expected), (len(common), len(expected))
+    assert len(common) == len(expected), (len(common), len(expected))  # reliable: none lost
     for stamp in common:
         assert set(actual[stamp]) == set(expected[stamp])
         for child, (parent, values) in expected[stamp].items():
