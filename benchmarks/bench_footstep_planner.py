@@ -31,6 +31,9 @@ to their ends (time, expansions, cost over the optimum) into the main results.
 the optimum's cost on wall_gap (weighted A* ε 1.05 in the Python core, whose states it keeps),
 the deficit (remaining cost - h) at every state, and on an empty map the cost of a 2 m walk
 at each yaw bin between 0 and 45 degrees (the lattice's anisotropy).
+``--resolution`` (about 2 min) proves the wall_gap optimum (as ``--proof``, one run each) on
+coarser lattices (RESOLUTIONS: cell size, yaw bins), with the default ARA*'s plan after 1 s
+on each: what a coarser state space buys in proof time and costs in plan cost.
 The dijkstra heuristic's admissibility is measured along
 the best plan: max over its states of h(s) / (remaining cost of that plan), and at the start
 against the optimum. The local planner (aborting A*, 15 ms budget) is timed over cycles along a
@@ -67,6 +70,7 @@ HEURISTICS = ("euclidean", "euclidean_step", "geodesic", "dijkstra")
 WITHIN = 1.0  # s: the "cost within 1 s" column (the goal for the optimal plan)
 SWEEP_EPSILONS = (1.0, 1.02, 1.05, 1.1, 1.2, 1.5, 2.0, 3.0)  # --sweep: weighted A*'s ε
 SWEEP_LIMIT = 120.0  # s per --sweep request: long enough to end on the 4 x 4 maps
+RESOLUTIONS = ((0.01, 64), (0.01, 32), (0.02, 64), (0.02, 32))  # --resolution: m, yaw bins
 
 
 def room(size: float = 4.0) -> np.ndarray:
@@ -293,6 +297,8 @@ def main() -> int:
     parser.add_argument("--deficit", action="store_true",
                         help="the dijkstra heuristic's deficit along the wall_gap optimum and "
                              "the free-space cost per heading, into the results")
+    parser.add_argument("--resolution", action="store_true",
+                        help="the proved wall_gap optimum on coarser lattices, into the results")
     parser.add_argument("--local-only", action="store_true",
                         help="re-run only the local planner into the existing results")
     args = parser.parse_args()
@@ -303,6 +309,8 @@ def main() -> int:
     warm_up = time.perf_counter() - started
     all_maps = maps()
     names = args.maps or list(all_maps)
+    if args.resolution:
+        return resolution_main(all_maps)
     if args.optimum:
         return optimum_main(planner, all_maps, args.maps or [n for n in names if "4x4" in n])
     if args.proof:
@@ -348,7 +356,8 @@ def main() -> int:
     if RESULTS.exists():  # the --proof, --sweep and --deficit sections (each dated) stay
         previous = json.loads(RESULTS.read_text())
         results.update({k: previous[k] for k in ("proved_optimum", "epsilon_sweep",
-                                                 "heuristic_deficit") if k in previous})
+                                                 "heuristic_deficit", "lattice_resolution")
+                        if k in previous})
     for map_name in names:
         source, request = all_maps[map_name]
         optimum = (optima.get(map_name) or {}).get("cost")
@@ -390,6 +399,32 @@ def local_results(planner: FootstepPlanner, all_maps: dict, cycles: int, repeats
     return {"local_planner": runs, "local_planner_loadavg": [load_before, load_average()],
             "local_planner_run": {"date": datetime.now(UTC).isoformat(),
                                   "command": f"{COMMAND} --local-only"}}
+
+
+def resolution_main(all_maps: dict) -> int:
+    """The proved wall_gap optimum (compiled A*, geodesic, to the end) and the default ARA*'s
+    plan after 1 s, for each lattice of RESOLUTIONS, into ``results["lattice_resolution"]``."""
+    results = json.loads(RESULTS.read_text())
+    source, request = all_maps["wall_gap_4x4"]
+    rows = []
+    for cell_size, bins in RESOLUTIONS:
+        params = PlannerParams()
+        params.lattice.cell_size, params.lattice.angle_bins = cell_size, bins
+        planner = FootstepPlanner(params)
+        planner.warm_up()
+        proof = proved_optimum(planner, source, request, "geodesic", 600.0)
+        planner.set_occupancy_grid(source)
+        default = planner.plan(dataclasses.replace(request, time_limit=WITHIN))
+        rows.append({"cell_size_m": cell_size, "angle_bins": bins, "proof": proof,
+                     "default_after_1s": {"cost": default.cost, "epsilon": default.epsilon,
+                                          "expansions": default.expansions}})
+        print(cell_size, bins, proof["cost"], proof["time_s"], proof["expansions"],
+              default.cost, flush=True)
+    results["lattice_resolution"] = {"date": datetime.now(UTC).isoformat(),
+                                     "command": f"{COMMAND} --resolution", "rows": rows}
+    RESULTS.write_text(json.dumps(results, indent=1))
+    print(f"wrote {RESULTS}")
+    return 0
 
 
 def sweep_main(planner: FootstepPlanner, all_maps: dict, names: list[str], repeats: int) -> int:
