@@ -4,7 +4,9 @@ Keeps the latest transform of every child frame, with its stamp (None for /tf_st
 at all times), and composes chains between any two connected frames; no interpolation in
 time (the planner needs the feet now, and checks with :meth:`TransformTree.lookup_stamped`
 that the transforms it used are recent). Transforms are 4x4 homogeneous
-matrices; ``T_a_b`` maps points in frame b into frame a.
+matrices; ``T_a_b`` maps points in frame b into frame a. :meth:`TransformTree.set_pose` keeps
+a transform as its translation and quaternion until a lookup needs its matrix (at 100 Hz /tf,
+most transforms are replaced before any lookup uses them).
 """
 
 from __future__ import annotations
@@ -14,15 +16,24 @@ import math
 import numpy as np
 
 
-def matrix(translation: tuple[float, float, float],
-           quaternion: tuple[float, float, float, float]) -> np.ndarray:
-    """4x4 transform from a translation [m] and a unit quaternion (x, y, z, w)."""
+def check_pose(translation: tuple[float, float, float],
+               quaternion: tuple[float, float, float, float]) -> float:
+    """The quaternion's norm; ValueError for a zero or non-finite quaternion or a non-finite
+    translation."""
     x, y, z, w = quaternion
     n = math.sqrt(x * x + y * y + z * z + w * w)
     if not math.isfinite(n) or n < 1e-9:
         raise ValueError("transform with an invalid quaternion")
     if not all(math.isfinite(v) for v in translation):
         raise ValueError("transform with a non-finite translation")
+    return n
+
+
+def matrix(translation: tuple[float, float, float],
+           quaternion: tuple[float, float, float, float]) -> np.ndarray:
+    """4x4 transform from a translation [m] and a unit quaternion (x, y, z, w)."""
+    n = check_pose(translation, quaternion)
+    x, y, z, w = quaternion
     x, y, z, w = x / n, y / n, z / n, w / n
     t = np.eye(4)
     t[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
@@ -41,12 +52,21 @@ class TransformTree:
     """Latest parent -> child transforms; lookups compose the chain through the tree."""
 
     def __init__(self) -> None:
-        self._parent: dict[str, tuple[str, np.ndarray, float | None]] = {}
+        # child -> (parent, T_parent_child or its (translation, quaternion), stamp)
+        self._parent: dict[str, tuple[str, np.ndarray | tuple, float | None]] = {}
 
     def set(self, parent: str, child: str, t_parent_child: np.ndarray,
             stamp: float | None = None) -> None:
         """Set T_parent_child; ``stamp`` [s] of a /tf transform, None for a static one."""
         self._parent[child.lstrip("/")] = (parent.lstrip("/"), t_parent_child, stamp)
+
+    def set_pose(self, parent: str, child: str, translation: tuple[float, float, float],
+                 quaternion: tuple[float, float, float, float],
+                 stamp: float | None = None) -> None:
+        """Set T_parent_child from a translation [m] and a quaternion (x, y, z, w), checked
+        now (ValueError as :func:`matrix`), turned into a matrix at the first lookup."""
+        check_pose(translation, quaternion)
+        self._parent[child.lstrip("/")] = (parent.lstrip("/"), (translation, quaternion), stamp)
 
     def _to_root(self, frame: str) -> tuple[list[str], list[np.ndarray], list[float | None]]:
         """Frames from ``frame`` up to its root, and the transform and stamp of each edge
@@ -54,6 +74,9 @@ class TransformTree:
         chain, transforms, stamps = [frame], [], []
         while chain[-1] in self._parent and len(chain) <= len(self._parent) + 1:
             parent, t_pc, stamp = self._parent[chain[-1]]
+            if isinstance(t_pc, tuple):
+                t_pc = matrix(*t_pc)
+                self._parent[chain[-1]] = (parent, t_pc, stamp)
             transforms.append(t_pc)
             stamps.append(stamp)
             chain.append(parent)

@@ -37,8 +37,14 @@ from visualization_msgs.msg import MarkerArray
 from nao_common.dataclass_params import from_flat, to_flat
 from nao_common.lean_spin_node import spin_lean, start_node, until_shutdown
 from nao_common.ros_params import declare_flat
-from nao_common.tf_tree import TransformTree, apply_planar, matrix, planar_pose
-from nao_footstep_planner.conversions import map_source, markers_msg, plan_msg, pose_2d
+from nao_common.tf_tree import TransformTree, apply_planar, planar_pose
+from nao_footstep_planner.conversions import (
+    map_source,
+    markers_msg,
+    plan_msg,
+    pose_2d,
+    tf_edges_from_cdr,
+)
 from nao_footstep_planner.params import PlannerParams
 from nao_footstep_planner.planner import FootstepPlanner, PlanRequest, PlanResult
 from nao_msgs.msg import FootstepPlan, HeightMap
@@ -79,7 +85,8 @@ class PlannerNode(Node):
         self.tf = TransformTree()
         self.create_subscription(OccupancyGrid, "/map", self.on_map, LATCHED)
         self.create_subscription(HeightMap, "/height_map", self.on_height_map, LATCHED)
-        self.create_subscription(TFMessage, "/tf", self.on_tf, TF_QOS)
+        # raw: rosbags reads the 100 Hz /tf 3x faster than rclpy builds its messages
+        self.create_subscription(TFMessage, "/tf", self.on_tf, TF_QOS, raw=True)
         self.create_subscription(TFMessage, "/tf_static", self.on_tf_static, TF_STATIC_QOS)
         self.pub_plan = self.create_publisher(FootstepPlan, "/footstep_plan", LATCHED)
         self.pub_markers = self.create_publisher(MarkerArray, "~/markers", 10)
@@ -108,18 +115,28 @@ class PlannerNode(Node):
         self.get_logger().info(f"{kind} map {cols}x{rows} at {source.resolution:.6g} m in "
                                f"'{self.map_frames[kind]}'")
 
-    def on_tf(self, msg: TFMessage, static: bool = False) -> None:
-        for t in msg.transforms:
-            tr, q = t.transform.translation, t.transform.rotation
-            stamp = None if static else t.header.stamp.sec + t.header.stamp.nanosec * 1e-9
+    def on_tf(self, data: bytes) -> None:
+        """A serialized /tf message: each transform with its stamp (bad ones are skipped)."""
+        try:
+            edges = tf_edges_from_cdr(data)
+        except ValueError as error:
+            self.get_logger().warning(f"/tf message skipped: {error}",
+                                      throttle_duration_sec=10.0)
+            return
+        for parent, child, translation, quaternion, stamp in edges:
             try:
-                self.tf.set(t.header.frame_id, t.child_frame_id,
-                            matrix((tr.x, tr.y, tr.z), (q.x, q.y, q.z, q.w)), stamp)
+                self.tf.set_pose(parent, child, translation, quaternion, stamp)
             except ValueError:
                 continue
 
     def on_tf_static(self, msg: TFMessage) -> None:
-        self.on_tf(msg, static=True)
+        for t in msg.transforms:
+            tr, q = t.transform.translation, t.transform.rotation
+            try:
+                self.tf.set_pose(t.header.frame_id, t.child_frame_id, (tr.x, tr.y, tr.z),
+                                 (q.x, q.y, q.z, q.w))  # no stamp: valid at all times
+            except ValueError:
+                continue
 
     def current_feet(self, frame: str) -> list[tuple[float, float, float]]:
         """(x, y, yaw) of l_sole and r_sole in ``frame`` from /tf and /tf_static; raises
@@ -215,7 +232,8 @@ def main(args: list[str] | None = None) -> None:
             if node is not None:
                 # /tf (about 240 messages/s in navigate) and /clock: the light loop takes
                 # them at a fraction of rclpy.spin's cost (idle there: 42 % of a core with
-                # rclpy.spin, 27-30 % with this loop, measured)
+                # rclpy.spin, 27-31 % with this loop, 16 % with /tf raw and read by rosbags,
+                # measured from /proc over 10 s)
                 spin_lean(node)
     finally:
         if node is not None:

@@ -75,3 +75,25 @@ def test_a_transform_that_is_not_finite_is_refused(translation, quaternion, reas
     refused with a misleading reason."""
     with pytest.raises(ValueError, match=reason):
         matrix(translation, quaternion)
+    tree = TransformTree()
+    tree.set_pose("map", "odom", (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
+    with pytest.raises(ValueError, match=reason):  # refused when set, not at the lookup
+        tree.set_pose("map", "odom", translation, quaternion)
+    assert np.allclose(tree.lookup("map", "odom"), np.eye(4))  # the good one is kept
+
+
+def test_set_pose_gives_the_same_lookups_as_set():
+    """Poses kept as translation + quaternion until a lookup: same transforms and stamps."""
+    edges = [("map", "odom", (1.0, 0.0, 0.0), (0, 0, math.sin(0.25), math.cos(0.25)), 5.0),
+             ("odom", "base_link", (0.5, 0.2, 0.3), (0.1, 0.0, 0.6, 0.8), 7.0),
+             ("base_link", "l_sole", (0.0, 0.05, -0.3), (0, 0, 0, 2.0), None)]
+    lazy, eager = TransformTree(), TransformTree()
+    for parent, child, translation, quaternion, stamp in edges:
+        lazy.set_pose(parent, child, translation, quaternion, stamp)
+        eager.set(parent, child, matrix(translation, quaternion), stamp)
+    for target, source in (("map", "l_sole"), ("l_sole", "odom"), ("base_link", "map")):
+        t_lazy, stamps_lazy = lazy.lookup_stamped(target, source)
+        t_eager, stamps_eager = eager.lookup_stamped(target, source)
+        assert np.allclose(t_lazy, t_eager) and stamps_lazy == stamps_eager
+    lazy.set_pose("odom", "base_link", (0.0, 0.0, 0.0), (0, 0, 0, 1), 8.0)  # replaced
+    assert np.allclose(lazy.lookup("odom", "base_link"), np.eye(4))

@@ -5,9 +5,12 @@ from __future__ import annotations
 import math
 
 import pytest
+from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import OccupancyGrid
+from rclpy.serialization import serialize_message
+from tf2_msgs.msg import TFMessage
 
-from nao_footstep_planner.conversions import map_source
+from nao_footstep_planner.conversions import map_source, tf_edges_from_cdr
 
 
 def grid(width: int = 3, height: int = 2) -> OccupancyGrid:
@@ -35,3 +38,28 @@ def test_malformed_maps_are_refused(change, reason):
     change(msg)
     with pytest.raises(ValueError, match=reason):
         map_source(msg)
+
+
+def test_tf_edges_from_cdr_reads_what_rclpy_serialized():
+    msg = TFMessage()
+    for i, (x, qz) in enumerate(((0.1, 0.0), (-2.5, 0.6), (1e-3, -0.8))):
+        t = TransformStamped()
+        t.header.frame_id, t.child_frame_id = f"frame_{i}", f"child_frame_{i}_é"
+        t.header.stamp.sec, t.header.stamp.nanosec = 12 + i, 250_000_000
+        t.transform.translation.x, t.transform.translation.z = x, 0.3
+        t.transform.rotation.z, t.transform.rotation.w = qz, math.sqrt(1 - qz * qz)
+        msg.transforms.append(t)
+    edges = tf_edges_from_cdr(serialize_message(msg))
+    assert [(parent, child) for parent, child, *_ in edges] == [
+        (t.header.frame_id, t.child_frame_id) for t in msg.transforms]
+    for (_, _, translation, quaternion, stamp), t in zip(edges, msg.transforms, strict=True):
+        r = t.transform.rotation
+        assert translation == (t.transform.translation.x, 0.0, 0.3)
+        assert quaternion == (r.x, r.y, r.z, r.w)
+        assert stamp == pytest.approx(t.header.stamp.sec + 0.25)
+    assert tf_edges_from_cdr(serialize_message(TFMessage())) == []
+
+
+def test_tf_edges_from_cdr_refuses_what_is_not_a_tf_message():
+    with pytest.raises(ValueError, match="not a serialized TFMessage"):
+        tf_edges_from_cdr(b"\x00\x01\x00\x00\x05\x00\x00\x00")
