@@ -19,7 +19,6 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>python3-numba</exec_depend>
-  <exec_depend>python3-rosbags-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -62,16 +62,18 @@ class StaticTransformPublisher(Node):
 def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
     node = None
+    refused = False  # the parameters were refused (not: a signal during the start)
     try:
         with until_shutdown():
             node = start_node(StaticTransformPublisher, "static_transform_publisher")
+            refused = node is None
             if node is not None:
                 spin_waking(node)  # an idle node must still end on SIGTERM
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-    if node is None:
+    if refused:
         sys.exit(1)
 
 

@@ -8,7 +8,8 @@ Topics:
     can be overridden at start with the standard read-only parameters
     ``qos_overrides./joint_states.subscription.{reliability,depth,history,durability}``
     (e.g. reliable with a deep history, so that a replay loses nothing on a loaded host).
-    ``/tf`` (pub, ``tf2_msgs/TFMessage``, reliable depth 100): per joint state, one message
+    ``/tf`` (pub, ``tf2_msgs/TFMessage``, reliable depth 100; published as CDR bytes that
+    rosbags builds, :mod:`nao_common.cdr`): per joint state, one message
     with ``parent link -> child link`` of every moved link whose joint is known, stamped with
     the joint state's stamp (or now when it is zero).
     ``/tf_static`` (pub, reliable transient local depth 1): once, the whole set of fixed frames
@@ -20,6 +21,8 @@ The tree is rooted at ``base_link``; ``odom -> base_link`` comes from the estima
 
 from __future__ import annotations
 
+import sys
+
 import rclpy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -27,8 +30,13 @@ from rclpy.qos_overriding_options import QoSOverridingOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
-from nao_common.lean_spin_node import spin_lean, until_shutdown
-from nao_description.conversions import is_zero_stamp, joint_state_positions, tf_message
+from nao_common.lean_spin_node import spin_lean, start_node, until_shutdown
+from nao_description.conversions import (
+    is_zero_stamp,
+    joint_state_positions,
+    tf_message,
+    tf_message_cdr,
+)
 from nao_description.state_publisher import StatePublisherCore
 from nao_description.urdf import nao_urdf
 from tf2_msgs.msg import TFMessage
@@ -55,9 +63,15 @@ class StatePublisher(Node):
         self.description.publish(String(data=nao_urdf()))
         stamp = self.get_clock().now().to_msg()
         self.tf_static.publish(tf_message(self.core.static_transforms(), stamp))
-        self.create_subscription(
-            JointState, "/joint_states", self.on_joint_state, JOINT_STATES_QOS,
-            qos_overriding_options=QoSOverridingOptions.with_default_policies())
+        try:
+            self.create_subscription(
+                JointState, "/joint_states", self.on_joint_state, JOINT_STATES_QOS,
+                qos_overriding_options=QoSOverridingOptions.with_default_policies())
+        except RuntimeError as error:  # a bad qos_overrides value: "Unexpected QoS override
+            # for policy ...", or rcl's "invalid allocator" for a negative depth
+            if not self.context.ok():  # not the overrides: the process is being stopped
+                raise
+            raise ValueError(f"/joint_states QoS overrides: {error}") from error
         self.get_logger().info("publishing /tf_static and /robot_description; "
                                "waiting for /joint_states")
 
@@ -84,18 +98,25 @@ class StatePublisher(Node):
             if not transforms:
                 return
             self._sent_at_stamp.update(t[1] for t in transforms)
-        self.tf.publish(tf_message(transforms, stamp))
+        self.tf.publish(tf_message_cdr(transforms, stamp))  # bytes: rosbags builds them faster
 
 
 def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
-    node = StatePublisher()
+    node = None
+    refused = False  # the parameters were refused (not: a signal during the start)
     try:
-        with until_shutdown():
-            spin_lean(node)  # /joint_states at 100 Hz: the light loop halves the CPU per message
+        with until_shutdown():  # a signal while the node is built ends it quietly too
+            node = start_node(StatePublisher, "robot_state_publisher")
+            refused = node is None
+            if node is not None:
+                spin_lean(node)  # /joint_states at 100 Hz: the light loop halves the CPU
     finally:
-        node.destroy_node()
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()
+    if refused:
+        sys.exit(1)
 
 
 if __name__ == "__main__":

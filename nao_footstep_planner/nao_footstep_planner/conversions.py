@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
@@ -10,6 +9,7 @@ from geometry_msgs.msg import Point, Pose
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 from visualization_msgs.msg import Marker, MarkerArray
 
+from nao_common import cdr
 from nao_footstep_planner.geometry import LEFT, FootShape
 from nao_footstep_planner.params import FootParams
 from nao_footstep_planner.planner import FootPose, PlanResult
@@ -17,33 +17,24 @@ from nao_footstep_planner.terrain import MapSource
 from nao_msgs.msg import Footstep, FootstepPlan, HeightMap
 
 COLOURS = {LEFT: (0.1, 0.7, 0.2), 1: (0.8, 0.2, 0.2)}  # left green, right red
+SOLE_THICKNESS = 0.005  # m, marker height
 TF_TYPE = "tf2_msgs/msg/TFMessage"
 
 TfEdge = tuple[str, str, tuple[float, float, float], tuple[float, float, float, float], float]
 
 
-@functools.cache
-def _typestore():
-    from rosbags.typesys import Stores, get_typestore
-    return get_typestore(Stores.ROS2_JAZZY)
-
-
 def tf_edges_from_cdr(data: bytes) -> list[TfEdge]:
     """(parent, child, translation [m], quaternion (x, y, z, w), stamp [s]) of each transform of
-    a serialized ``tf2_msgs/TFMessage``. Read with rosbags' CDR deserializer, about 3x faster
-    than rclpy's (measured: 173 against 550 µs for the state publisher's 25 transforms), which
-    matters at /tf's 100 Hz. Raises ValueError for a payload that is not a TFMessage."""
-    try:
-        msg = _typestore().deserialize_cdr(bytes(data), TF_TYPE)
-    except Exception as error:  # rosbags raises struct, index and its own errors
-        raise ValueError(f"not a serialized TFMessage: {error}") from error
+    a serialized ``tf2_msgs/TFMessage``, read by rosbags (3x faster than rclpy's messages:
+    :mod:`nao_common.cdr`), which matters at /tf's 100 Hz. ValueError for a payload that is not
+    a TFMessage."""
+    msg = cdr.deserialize(data, TF_TYPE)
     edges = []
     for t in msg.transforms:
         tr, q, stamp = t.transform.translation, t.transform.rotation, t.header.stamp
         edges.append((t.header.frame_id, t.child_frame_id, (tr.x, tr.y, tr.z),
                       (q.x, q.y, q.z, q.w), stamp.sec + stamp.nanosec * 1e-9))
     return edges
-SOLE_THICKNESS = 0.005  # m, marker height
 
 
 def yaw_of(q) -> float:

@@ -226,9 +226,11 @@ class PlannerNode(Node):
 def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args if args is not None else sys.argv)
     node = None
+    refused = False  # the parameters were refused (not: a signal during the start)
     try:
         with until_shutdown():
             node = start_node(PlannerNode, "footstep_planner")
+            refused = node is None
             if node is not None:
                 # /tf (about 240 messages/s in navigate) and /clock: the light loop takes
                 # them at a fraction of rclpy.spin's cost (idle there: 42 % of a core with
@@ -239,7 +241,7 @@ def main(args: list[str] | None = None) -> None:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-    if node is None:
+    if refused:
         sys.exit(1)
 
 

@@ -368,16 +368,18 @@ def _lower_thread_priority() -> None:
 def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args if args is not None else sys.argv)
     node = None
+    refused = False  # the parameters were refused (not: a signal during the start)
     try:
         with until_shutdown():
             node = start_node(SimNode, "sim")
+            refused = node is None
             if node is not None:
                 spin_lean(node)
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-    if node is None:
+    if refused:
         sys.exit(1)
 
 

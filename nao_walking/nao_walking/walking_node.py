@@ -375,10 +375,12 @@ def _stamp(seconds: float) -> Time:
 def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args if args is not None else sys.argv)
     node = None
+    refused = False  # the parameters were refused (not: a signal during the start)
     executor = SingleThreadedExecutor()
     try:
         with until_shutdown():
             node = start_node(WalkingNode, "walking")
+            refused = node is None
             if node is not None:
                 executor.add_node(node)
                 executor.spin()
@@ -387,7 +389,7 @@ def main(args: list[str] | None = None) -> None:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
-    if node is None:
+    if refused:
         sys.exit(1)
 
 

@@ -227,3 +227,14 @@ def test_joint_states_qos_can_be_overridden(tmp_path: Path, probe: Probe, overri
         if process.poll() is None:
             process.kill()
             process.wait(timeout=10)
+
+
+@pytest.mark.parametrize("override", ["reliability:=sometimes", "depth:=-1"])
+def test_a_bad_qos_override_is_one_line_and_exit_1(tmp_path: Path, override: str) -> None:
+    result = subprocess.run(
+        [sys.executable, "-m", "nao_description.state_publisher_node", "--ros-args", "-p",
+         f"qos_overrides./joint_states.subscription.{override}"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=TIMEOUT)
+    assert result.returncode == 1
+    assert "cannot start: /joint_states QoS overrides" in result.stderr
+    assert "Traceback" not in result.stderr

@@ -8,9 +8,9 @@ import pytest
 from geometry_msgs.msg import TransformStamped
 from nav_msgs.msg import OccupancyGrid
 from rclpy.serialization import serialize_message
-from tf2_msgs.msg import TFMessage
 
 from nao_footstep_planner.conversions import map_source, tf_edges_from_cdr
+from tf2_msgs.msg import TFMessage
 
 
 def grid(width: int = 3, height: int = 2) -> OccupancyGrid:
