@@ -5,6 +5,9 @@ planning from the current feet on /tf_static and /tf (stale /tf refused)."""
 from __future__ import annotations
 
 import math
+import signal
+import subprocess
+import sys
 import time
 
 import pytest
@@ -183,3 +186,25 @@ def test_plan_from_the_current_feet_on_tf(ros_node, tmp_path):
             if expected is None:
                 assert not answers[-1].success
                 assert "from 'l_sole' to 'map'" in answers[-1].message, answers[-1].message
+
+
+def test_a_signal_while_the_planner_starts_is_a_clean_stop(ros_node, tmp_path):
+    """Ctrl-C during the planner's warm-up (its step tables: seconds) ends it with 0 and no
+    traceback; it used to exit with 1, the code of refused parameters."""
+    process = subprocess.Popen([sys.executable, "-m", "nao_footstep_planner.planner_node"],
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True)
+    try:
+        # the node joins the graph before its warm-up, and serves only after it
+        assert ros_node.spin_until(lambda: "footstep_planner" in ros_node.get_node_names(),
+                                   60.0), "the planner node did not appear"
+        # still warming up: the service comes after the tables
+        assert "/plan_footsteps" not in dict(ros_node.get_service_names_and_types())
+        process.send_signal(signal.SIGINT)
+        _, stderr = process.communicate(timeout=60)
+        assert process.returncode == 0, stderr[-3000:]
+        assert "Traceback" not in stderr
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait(timeout=10)
