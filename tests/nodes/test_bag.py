@@ -343,13 +343,24 @@ def test_play_skips_a_topic_whose_type_is_not_installed(tmp_path):
     assert len(named.stderr.strip().splitlines()) == 1, named.stderr
 
 
+def stamp_lags(bag: Path) -> list[int]:
+    """Bag time - header stamp [ns] of each /bag_test/stamped message of ``bag``."""
+    from rclpy.serialization import deserialize_message
+    from std_msgs.msg import Header
+
+    lags = []
+    with Reader(bag) as reader:
+        for connection, log_time, data in reader.messages():
+            if connection.topic == "/bag_test/stamped":
+                header = deserialize_message(bytes(data), Header)
+                lags.append(log_time - (header.stamp.sec * 10**9 + header.stamp.nanosec))
+    return lags
+
+
 def test_sim_time_stamps_stay_with_the_clock_when_the_recorder_is_starved(tmp_path):
     """With --use-sim-time every message is stamped with the /clock of its own tick, also
     after the recorder was stopped (SIGSTOP) for 0.4 s while ticks went on: rclpy's time
     source keeps only the newest /clock, which stamped the queued messages up to 0.4 s late."""
-    from rclpy.serialization import deserialize_message
-    from std_msgs.msg import Header
-
     recorder = Proc([*NAO, "bag", "record", "-o", "S", "--use-sim-time", "/clock",
                      "/bag_test/stamped"], tmp_path)
     publisher = Proc([sys.executable, str(HELPERS / "bag_clock_publisher.py"),
@@ -365,14 +376,34 @@ def test_sim_time_stamps_stay_with_the_clock_when_the_recorder_is_starved(tmp_pa
     finally:
         for proc in (recorder, publisher):
             proc.kill_if_running()
-    lags = []
-    with Reader(tmp_path / "S") as reader:
-        for connection, log_time, data in reader.messages():
-            if connection.topic == "/bag_test/stamped":
-                header = deserialize_message(bytes(data), Header)
-                lags.append(log_time - (header.stamp.sec * 10**9 + header.stamp.nanosec))
+    lags = stamp_lags(tmp_path / "S")
     assert len(lags) == 300
     assert max(abs(lag) for lag in lags) <= 10_000_000, sorted(lags)[-5:]  # one tick at most
+
+
+def test_sim_time_stamps_stay_with_the_clock_when_the_clock_ran_before_the_data(tmp_path):
+    """Recording a simulation that already ticks: the recorder's /clock subscription exists
+    before it discovers the data topic, so /clock queues up meanwhile. Stamping each message
+    with the /clock taken in the same round put them up to 2.5 s early (a user's trial); each
+    is now stamped with the /clock received before it."""
+    publisher = Proc([sys.executable, str(HELPERS / "bag_clock_publisher.py"),
+                      "--ticks", "4000", "--subscribers", "0", "--wall-tick", "0.001"],
+                     tmp_path)  # 10x real time: the recorder's executor can not catch up
+    recorder = None
+    try:
+        publisher.wait_for_line("TICK 50")
+        recorder = Proc([*NAO, "bag", "record", "-o", "C", "--use-sim-time", "/clock",
+                         "/bag_test/stamped"], tmp_path)
+        publisher.wait_for_line("DONE")
+        assert publisher.stop() == 0, publisher.output
+        assert recorder.stop(signal.SIGINT) == 0, recorder.output
+    finally:
+        for proc in (recorder, publisher):
+            if proc is not None:
+                proc.kill_if_running()
+    lags = stamp_lags(tmp_path / "C")
+    assert len(lags) >= 500, len(lags)  # (the recorder joined late; its start takes ~1-2 s)
+    assert max(abs(lag) for lag in lags) <= 10_000_000, sorted(lags)[:5] + sorted(lags)[-5:]
 
 
 def test_sim_time_recording_holds_messages_until_the_first_clock(tmp_path):

@@ -5,12 +5,17 @@ selected one (:mod:`nao_bringup.bag.selection`) that has a publisher: ``raw=True
 callback gets the CDR bytes, nothing is deserialized), QoS from
 :func:`~nao_bringup.bag.qos.recording_qos` of the publishers' offered profiles (or the
 ``--qos-profile-overrides-path`` entry), which are stored as the topic's
-``offered_qos_profiles``. Messages are stamped at reception with the node's clock (ROS
-time), or with ``--use-sim-time`` with the latest ``/clock`` message the recorder has taken
-from its own deep ``/clock`` subscription: rclpy's time source keeps only the newest ``/clock``
-(depth 1), so after the recorder was starved of CPU its clock jumped ahead of the messages still
-queued (a fresh clone's mission bag stamped its first messages 0.22 s late). The executor takes
-one message per ready subscription per round, so ``/clock`` and the data advance together.
+``offered_qos_profiles``. Messages are stamped with their **reception** time, the wall time
+at which DDS received them (``received_timestamp`` of the message info), not the time the
+recorder got round to them. With ``--use-sim-time`` that is the sim time of the last ``/clock``
+received before the message: the recorder keeps the reception times of the ``/clock``
+messages (its own deep subscription; before a message is stamped it takes every ``/clock``
+still queued) and looks the message's reception up among them. Stamping with the clock at
+processing time, as rclpy's time source would (it keeps only the newest ``/clock``), put
+queued messages late after the recorder was starved of CPU (a fresh clone's mission bag: its
+first messages 0.22 s late); stamping with the ``/clock`` taken in the same round put them up
+to 2.5 s early when ``/clock`` had queued up before the data topics were discovered.
+Messages received before the first ``/clock`` are held and stamped with it.
 SIGINT, SIGTERM, SIGHUP (a closed terminal) or ``--max-duration`` stop the node and close
 the bag (last chunk, summary, ``metadata.yaml``).
 """
@@ -21,6 +26,7 @@ import signal
 import sys
 import threading
 import time
+from bisect import bisect_right
 from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
@@ -80,6 +86,10 @@ class RecordOptions:
     poll_period: float = 0.5  # s between graph polls
 
 
+CLOCK_HISTORY = 200_000  # /clock messages kept for the look-up (400 s at 500 Hz)
+NO_CLOCK_WARNING = 5.0  # s of wall time without /clock before --use-sim-time warns
+
+
 class RecorderNode(Node):
     """Subscribes to the selected topics as they appear and writes what arrives."""
 
@@ -98,12 +108,18 @@ class RecorderNode(Node):
         self.create_timer(options.poll_period, self.discover, clock=steady)
         self.create_timer(max(0.05, min(0.25, options.flush_interval / 4)),
                           self.writer.maybe_flush, clock=steady)
-        self._sim_time_ns: int | None = None  # the latest /clock taken (--use-sim-time)
+        self._sim_time_ns: int | None = None  # the first /clock taken (--use-sim-time)
+        # the /clock messages taken: reception wall times [ns] (non-decreasing) and sim times
+        self._clock_received: list[int] = []
+        self._clock_values: list[int] = []
         self._before_clock: list[tuple[str, bytes]] = []  # taken before the first /clock
+        self._clock_subscription = None
         if options.use_sim_time:
-            self.create_subscription(ClockMsg, "/clock", self._on_clock,
-                                     QoSProfile(depth=RECORD_DEPTH,
-                                                reliability=ReliabilityPolicy.BEST_EFFORT))
+            self._clock_subscription = self.create_subscription(
+                ClockMsg, "/clock", self._on_clock,
+                QoSProfile(depth=RECORD_DEPTH, reliability=ReliabilityPolicy.BEST_EFFORT))
+            self._no_clock_timer = self.create_timer(NO_CLOCK_WARNING, self._warn_no_clock,
+                                                     clock=steady)
         self.get_logger().info("Listening for topics...")
         self.discover()
         self.get_logger().info("Recording...")
@@ -156,11 +172,37 @@ class RecorderNode(Node):
             message_class, name, partial(self._on_message, name), to_rclpy_qos(qos), raw=True)
         self.get_logger().info(f"Subscribed to topic '{name}'")
 
-    def _on_clock(self, msg: ClockMsg) -> None:
+    def _on_clock(self, msg: ClockMsg, info: dict) -> None:
+        self._keep_clock(msg, info)
+        self.flush_before_clock()
+
+    def _keep_clock(self, msg: ClockMsg, info: dict) -> None:
         # as rclpy's time source: the stamps follow /clock, also if it jumps (a /sim/reset
         # skips ahead; a replayed or restarted clock may go back)
-        self._sim_time_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
-        self.flush_before_clock()
+        value = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
+        received = max(_received_ns(info), self._clock_received[-1] if self._clock_received
+                       else 0)  # non-decreasing, for the look-up (a wall clock step back)
+        self._clock_received.append(received)
+        self._clock_values.append(value)
+        if self._sim_time_ns is None:
+            self._sim_time_ns = value
+        if len(self._clock_received) > 2 * CLOCK_HISTORY:
+            del self._clock_received[:-CLOCK_HISTORY], self._clock_values[:-CLOCK_HISTORY]
+
+    def _take_queued_clock(self) -> None:
+        """Take the /clock messages still queued (received before now, not yet taken)."""
+        handle = self._clock_subscription.handle
+        while (taken := handle.take_message(ClockMsg, False)) is not None:
+            self._keep_clock(*taken)
+
+    def sim_time_at(self, received_ns: int) -> int | None:
+        """Sim time [ns] of the last /clock received at or before wall time ``received_ns``
+        (the first /clock for earlier ones); None before any /clock."""
+        self._take_queued_clock()
+        if not self._clock_values:
+            return None
+        index = bisect_right(self._clock_received, received_ns) - 1
+        return self._clock_values[max(index, 0)]
 
     def flush_before_clock(self) -> None:
         """Write the messages held until the first /clock, stamped with it (or 0 if none came:
@@ -170,16 +212,31 @@ class RecorderNode(Node):
             self.writer.write(topic, stamp, data)
         self._before_clock.clear()
 
-    def _on_message(self, topic: str, data: bytes) -> None:
-        stamp = self._sim_time_ns
+    def _warn_no_clock(self) -> None:
+        self._no_clock_timer.cancel()
+        if self._sim_time_ns is None:
+            self.get_logger().warning(
+                f"--use-sim-time: no /clock in {NO_CLOCK_WARNING:g} s; the "
+                f"{len(self._before_clock)} messages taken so far (and the next ones) are held "
+                "in memory until it comes, and stamped 0 if it never does")
+
+    def _on_message(self, topic: str, data: bytes, info: dict) -> None:
+        received = _received_ns(info)
+        if not self.options.use_sim_time:
+            self.writer.write(topic, received, data)
+            return
+        stamp = self.sim_time_at(received)
         if stamp is None:
-            if self.options.use_sim_time:
-                # no /clock yet: sim time would be 0 and start the bag at 0 (recording a
-                # running simulation, its latched topics come first); hold them until it comes
-                self._before_clock.append((topic, data))
-                return
-            stamp = self.get_clock().now().nanoseconds  # wall time
+            # no /clock yet: sim time would be 0 and start the bag at 0 (recording a running
+            # simulation, its latched topics come first); hold them until it comes
+            self._before_clock.append((topic, data))
+            return
         self.writer.write(topic, stamp, data)
+
+
+def _received_ns(info: dict) -> int:
+    """DDS reception wall time [ns] of a taken message (now if the middleware gave none)."""
+    return info.get("received_timestamp") or time.time_ns()
 
 
 DRAIN_TIME = 0.2  # s of wall time spent taking what DDS already delivered, after the stop

@@ -5,7 +5,8 @@ does) and then a ``std_msgs/Header`` on ``/bag_test/stamped`` whose stamp is tha
 (reliable, depth 1000), one tick every 10 ms of wall time. It starts once both topics have
 ``--subscribers`` subscriptions (prints READY), prints TICK <k> every 50 ticks, and DONE.
 ``--first-tick`` K0 starts the clock at K0 x 10 ms; ``--latched`` first publishes one Header
-on ``/bag_test/latched`` (reliable, transient local), before any ``/clock``.
+on ``/bag_test/latched`` (reliable, transient local), before any ``/clock``; ``--wall-tick``
+sets the wall time per tick (a simulation faster than real time).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ def main() -> None:
     parser.add_argument("--subscribers", type=int, default=1)
     parser.add_argument("--first-tick", type=int, default=1)
     parser.add_argument("--latched", action="store_true")
+    parser.add_argument("--wall-tick", type=float, default=TICK, help="s of wall time per tick")
     args = parser.parse_args()
     rclpy.init()
     node = Node("bag_clock_publisher")
@@ -54,7 +56,8 @@ def main() -> None:
             stamped.publish(Header(stamp=stamp, frame_id=str(k)))
             if k % 50 == 0:
                 print(f"TICK {k}", flush=True)
-            time.sleep(max(0.0, start + (k - args.first_tick + 1) * TICK - time.monotonic()))
+            next_tick = start + (k - args.first_tick + 1) * args.wall_tick
+            time.sleep(max(0.0, next_tick - time.monotonic()))
         time.sleep(1.0)  # reliable deliveries complete
         print("DONE", flush=True)
     finally:
