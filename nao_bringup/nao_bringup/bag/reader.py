@@ -16,6 +16,7 @@ from pathlib import Path
 from rosbags.interfaces import Connection, Qos
 from rosbags.rosbag2 import Reader, ReaderError
 
+from nao_bringup.bag import recording_lock
 from nao_bringup.bag.metadata import METADATA_FILE
 
 
@@ -33,7 +34,11 @@ def resolve_bag(path: str | Path) -> Path:
             raise BagError(f"'{path}' is not a bag (a directory or an .mcap file)")
         return path
     if not (path / METADATA_FILE).is_file():
-        if any(path.glob("*.mcap")):
+        files = sorted(path.glob("*.mcap"))
+        if any(recording_lock.being_recorded(f) for f in files):
+            raise BagError(f"bag '{path}' is still being recorded: its {METADATA_FILE} is "
+                           "written when the recorder stops")
+        if files:
             raise BagError(f"bag '{path}' has no {METADATA_FILE} (the recorder did not close "
                            f"it): run 'nao bag reindex {path}'")
         raise BagError(f"'{path}' is not a bag (no {METADATA_FILE}, no .mcap file)")

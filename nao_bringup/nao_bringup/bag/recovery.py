@@ -33,6 +33,7 @@ from typing import Any
 from mcap.records import Channel, Chunk, Footer, Header, Message, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
 
+from nao_bringup.bag import recording_lock
 from nao_bringup.bag.metadata import FileStats, TopicMetadata, build_metadata, write_metadata_file
 from nao_bringup.bag.qos import QosError, load_offered_qos
 from nao_bringup.bag.reader import BagError
@@ -211,14 +212,22 @@ def reindex(directory: str | Path, *, keep_original: bool = False) -> ReindexRep
     """Make ``directory`` a complete bag again; see the module docstring.
 
     Raises:
-        BagError: no such directory, no ``.mcap`` file, or a file that is not a ros2 MCAP.
+        BagError: no such directory, no ``.mcap`` file, a file that is not a ros2 MCAP, or
+            one that a recorder still writes.
     """
     directory = Path(directory)
+    if directory.is_file():
+        raise BagError(f"'{directory}' is a file: reindex takes the bag directory "
+                       f"('{directory.parent}')")
     if not directory.is_dir():
         raise BagError(f"bag directory '{directory}' does not exist")
     sources = _sources(directory)
     if not sources:
         raise BagError(f"'{directory}' has no .mcap file to reindex")
+    live = [source.name for source, _ in sources if recording_lock.being_recorded(source)]
+    if live:
+        raise BagError(f"'{live[0]}' is still being recorded (a recorder has it open): stop "
+                       "the recorder, which closes the bag; reindex is for a recorder that died")
     reports: list[FileReport] = []
     stats: list[FileStats] = []
     topics: dict[str, TopicMetadata] = {}

@@ -28,6 +28,7 @@ from mcap.writer import CompressionType
 from mcap.writer import Writer as McapWriter
 from rosbags.interfaces import Qos
 
+from nao_bringup.bag import recording_lock
 from nao_bringup.bag.metadata import (
     FileStats,
     TopicMetadata,
@@ -105,6 +106,7 @@ class BagWriter:
             self._file = self.path.open("xb")
         except FileExistsError:
             raise BagWriteError(f"'{self.path}' exists already, not overwriting") from None
+        recording_lock.hold(self._file)  # `bag reindex`, `info` and `play` see it is in use
         # The writer itself never closes a chunk (chunk_size huge): this class decides when,
         # so that each closed chunk is also flushed to the OS at once.
         self._mcap = McapWriter(self._file, chunk_size=2**62, compression=compressions[compression])

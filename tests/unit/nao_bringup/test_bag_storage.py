@@ -439,6 +439,29 @@ def test_reindex_recovers_every_complete_chunk(tmp_path):
     assert again.files[0].complete and again.message_count == report.message_count
 
 
+def test_a_bag_being_recorded_is_not_reindexed(tmp_path):
+    """reindex on a live recording renamed and deleted the file under the recorder: what it
+    wrote afterwards was lost (a user's trial). The recorder's lock now refuses it, and info
+    says the bag is being recorded, not that its recorder died."""
+    writer = BagWriter(tmp_path / "live", chunk_size=256)
+    for spec in SPECS:
+        writer.add_topic(spec)
+    messages = sample_messages()
+    for topic, t, data in messages[:50]:
+        writer.write(topic, t, data)
+    with pytest.raises(BagError, match="still being recorded .* stop the recorder"):
+        reindex(tmp_path / "live")
+    with pytest.raises(BagError, match="is still being recorded"):
+        summarize(tmp_path / "live")
+    for topic, t, data in messages[50:100]:
+        writer.write(topic, t, data)
+    writer.close()
+    assert summarize(tmp_path / "live").message_count == 100  # nothing lost
+    assert reindex(tmp_path / "live").files[0].complete
+    with pytest.raises(BagError, match="is a file: reindex takes the bag directory"):
+        reindex(writer.path)
+
+
 @pytest.mark.parametrize("cut", [1, 17, 500, 3000, 9001])
 def test_reindex_after_truncation_keeps_a_prefix(tmp_path, cut):
     messages, flushes = killed_bag(tmp_path / "k")
