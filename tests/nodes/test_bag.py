@@ -293,6 +293,32 @@ def test_play_ends_by_itself(recording, tmp_path):
     assert "Traceback" not in result.stderr
 
 
+def test_play_remaps_a_topic(recording, tmp_path):
+    """``--remap OLD:=NEW`` (ros2 bag play -m): the bag's /tf_static comes out on another
+    topic, latched as recorded; a bad form or a topic the bag lacks is refused."""
+    published = recording["published"]["topics"]["/tf_static"]["messages"]
+    listener = Proc([sys.executable, str(HELPERS / "bag_listener.py"), "--out", "r.pkl",
+                     "--topic", "/replayed/tf_static", TYPES["/tf_static"], "1",
+                     "--latched", "/replayed/tf_static"], tmp_path)
+    try:
+        listener.wait_for_line("READY")
+        played = nao("bag", "play", str(recording["cwd"] / "A"), "--topics", "/tf_static",
+                     "-m", "tf_static:=/replayed/tf_static", "--wait-for-subscribers", "30",
+                     cwd=tmp_path)
+        assert played.returncode == 0, played.stderr
+        assert "Publishing '/tf_static' as '/replayed/tf_static'" in played.stderr
+        assert listener.stop() == 0, listener.output
+    finally:
+        listener.kill_if_running()
+    with (tmp_path / "r.pkl").open("rb") as f:
+        assert pickle.load(f)["topics"]["/replayed/tf_static"] == published[:1]
+    bad = nao("bag", "play", str(recording["cwd"] / "A"), "-m", "/tf_static", cwd=tmp_path)
+    assert bad.returncode == 2 and "is not OLD:=NEW" in bad.stderr
+    absent = nao("bag", "play", str(recording["cwd"] / "A"), "-m", "/nope:=/x", cwd=tmp_path)
+    assert absent.returncode == 1 and "--remap: topics not in the bag: /nope" in absent.stderr
+    assert len(absent.stderr.strip().splitlines()) == 1, absent.stderr
+
+
 def test_record_max_duration_closes_the_bag(tmp_path):
     result = nao("bag", "record", "-a", "-o", "D", "--max-duration", "1", cwd=tmp_path)
     assert result.returncode == 0, result.stderr

@@ -50,6 +50,7 @@ class PlayOptions:
     qos_overrides: dict[str, Qos] = field(default_factory=dict)
     delay: float = 0.0  # s before the first message
     wait_for_subscribers: float = 0.0  # s to wait for a subscriber on every topic (0: no wait)
+    remaps: dict[str, str] = field(default_factory=dict)  # bag topic -> topic it is played on
 
 
 class PlayerNode(Node):
@@ -59,17 +60,23 @@ class PlayerNode(Node):
                  options: PlayOptions) -> None:
         super().__init__("rosbag2_player")
         self.options = options
-        self.publishers_by_topic: dict[str, Publisher] = {}
+        self.publishers_by_topic: dict[str, Publisher] = {}  # by bag topic
+        played_types: dict[str, str] = {}  # played topic -> type
         for connection in connections:
             if connection.topic in self.publishers_by_topic:
                 continue
+            name = options.remaps.get(connection.topic, connection.topic)
+            if played_types.setdefault(name, connection.msgtype) != connection.msgtype:
+                raise ValueError(f"--remap: '{name}' would carry both {played_types[name]} and "
+                                 f"{connection.msgtype}")
             offers = list(getattr(connection.ext, "offered_qos_profiles", []))
             qos = options.qos_overrides.get(connection.topic) or playback_qos(offers)
             self.publishers_by_topic[connection.topic] = self.create_publisher(
-                classes[connection.topic], connection.topic, to_rclpy_qos(qos))
+                classes[connection.topic], name, to_rclpy_qos(qos))
+            shown = connection.topic if name == connection.topic else \
+                f"{connection.topic}' as '{name}"
             self.get_logger().info(
-                f"Publishing '{connection.topic}' ({connection.msgtype}) with QoS "
-                f"{describe_qos([qos])}")
+                f"Publishing '{shown}' ({connection.msgtype}) with QoS {describe_qos([qos])}")
         self.clock_publisher = (self.create_publisher(Clock, "/clock", CLOCK_QOS)
                                 if options.clock_hz > 0 else None)
 
@@ -158,6 +165,8 @@ def run_player(options: PlayOptions) -> int:
                        if not options.topics or c.topic in options.topics]
         if missing := sorted(set(options.topics) - {c.topic for c in reader.connections}):
             raise ValueError(f"topics not in the bag: {', '.join(missing)}")
+        if missing := sorted(set(options.remaps) - {c.topic for c in reader.connections}):
+            raise ValueError(f"--remap: topics not in the bag: {', '.join(missing)}")
         classes, playable = {}, []
         for c in connections:
             try:

@@ -28,6 +28,8 @@ from rosbags.interfaces import (
     QosTime,
 )
 
+from nao_bringup.yaml_errors import yaml_problem
+
 INFINITE_NS = 2**63 - 1  # RMW_DURATION_INFINITE [ns]
 RECORD_DEPTH = 1000  # keep_last depth of the recorder's subscriptions (no reader-side drops)
 PLAY_DEPTH_VOLATILE = 100  # keep_last depth of playback publishers on volatile topics
@@ -189,14 +191,17 @@ def load_offered_qos(value: str | Sequence[Mapping[str, Any]] | None) -> list[Qo
 def load_qos_overrides(path: str | Path) -> dict[str, Qos]:
     """Read a ros2 ``--qos-profile-overrides-path`` file: ``{topic: {policy: value, ...}}``.
 
-    Omitted policies take rosbag2's defaults (keep_last 10, reliable, volatile).
+    Omitted policies take rosbag2's defaults (keep_last 10, reliable, volatile). A relative
+    topic name (``count``) is the recorder's and player's: ``/count`` (both run in the root
+    namespace; it used to match no topic, silently).
     """
     try:
         data = yaml.safe_load(Path(path).read_text())
     except OSError as error:
         raise QosError(f"cannot read QoS overrides '{path}': {error.strerror}") from None
     except yaml.YAMLError as error:
-        raise QosError(f"QoS overrides '{path}' is not valid YAML: {error}") from None
+        where, problem = yaml_problem(error)
+        raise QosError(f"QoS overrides '{path}{where}' is not valid YAML: {problem}") from None
     if data is None:
         return {}
     if not isinstance(data, Mapping):
@@ -204,7 +209,10 @@ def load_qos_overrides(path: str | Path) -> dict[str, Qos]:
     overrides = {}
     for topic, item in data.items():
         try:
-            qos = overrides[str(topic)] = qos_from_dict(item)
+            name = str(topic) if str(topic).startswith("/") else f"/{topic}"
+            if name in overrides:
+                raise QosError(f"given twice (as '{name}' and '{name[1:]}')")
+            qos = overrides[name] = qos_from_dict(item)
             for key in _ENUMS:  # a value DDS may report, but no reader or writer can use
                 if getattr(qos, key).name == "UNKNOWN":
                     raise QosError(f"{key} 'unknown' can not be requested")

@@ -136,7 +136,11 @@ def _play(args: argparse.Namespace) -> int:
     options = PlayOptions(
         bag=Path(args.bag_path), rate=args.rate, loop=args.loop, start_offset=args.start_offset,
         topics=topics, clock_hz=args.clock or 0.0, qos_overrides=_overrides(args.qos_overrides),
-        delay=args.delay, wait_for_subscribers=args.wait_for_subscribers)
+        delay=args.delay, wait_for_subscribers=args.wait_for_subscribers,
+        remaps=dict(args.remap or ()))
+    unknown = sorted(set(options.remaps) - set(topics)) if topics else []
+    if unknown:
+        raise _error(f"--remap names {unknown}, which --topics does not play")
     try:
         return run_player(options)
     except (BagError, InterfaceError, ValueError) as error:
@@ -168,7 +172,18 @@ def _add_play(subparsers) -> None:
                         default=0.0, metavar="TIMEOUT",
                         help="before playing, wait up to TIMEOUT s (default 10) until every "
                              "played topic has a subscriber")
+    parser.add_argument("-m", "--remap", nargs="+", type=_remap, metavar="OLD:=NEW",
+                        help="play bag topic OLD on topic NEW (as ros2 bag play --remap)")
     parser.set_defaults(func=_play)
+
+
+def _remap(text: str) -> tuple[str, str]:
+    """``OLD:=NEW`` -> (``/OLD``, ``/NEW``): absolute topic names (the player's namespace is
+    the root)."""
+    old, sep, new = text.partition(":=")
+    if not sep or not old.strip() or not new.strip() or ":=" in new:
+        raise argparse.ArgumentTypeError(f"'{text}' is not OLD:=NEW")
+    return tuple(n if n.startswith("/") else f"/{n}" for n in (old.strip(), new.strip()))
 
 
 # -- reindex --------------------------------------------------------------------------------

@@ -262,6 +262,15 @@ def test_qos_overrides_file(tmp_path):
         load_qos_overrides(path)
     with pytest.raises(QosError, match="cannot read"):
         load_qos_overrides(tmp_path / "missing.yaml")
+    path.write_text("scan: {depth: 3}\n")  # relative: the nodes' root namespace
+    assert load_qos_overrides(path)["/scan"].depth == 3
+    path.write_text("scan: {depth: 3}\n/scan: {depth: 4}\n")
+    with pytest.raises(QosError, match="given twice"):
+        load_qos_overrides(path)
+    path.write_text("/scan: {depth: 3\n/x: [\n")
+    with pytest.raises(QosError, match=r"overrides.yaml:\d+:\d+' is not valid YAML") as error:
+        load_qos_overrides(path)
+    assert "\n" not in str(error.value)
 
 
 # -- writing and reading ---------------------------------------------------------------------
