@@ -61,7 +61,9 @@ def open_bag(path: str | Path) -> Iterator[Reader]:
         if not isinstance(error, (ReaderError, OSError)):
             detail = f"{type(error).__name__} {detail}".strip()
         hint = ""
-        if path.is_dir() and not isinstance(error, OSError):  # a damaged file or metadata.yaml
+        if path.is_dir() and not any(path.glob("*.mcap")):  # metadata.yaml only
+            hint = "; the directory has no .mcap file"
+        elif path.is_dir() and not isinstance(error, OSError):  # a damaged file or metadata
             hint = f"; `nao bag reindex {path}` rewrites it from the readable records"
         raise BagError(f"cannot read bag '{path}': {detail}{hint}") from None
     try:

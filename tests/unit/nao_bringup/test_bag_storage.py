@@ -469,6 +469,10 @@ def test_a_bag_being_recorded_is_not_reindexed(tmp_path):
     assert reindex(tmp_path / "live").files[0].complete
     with pytest.raises(BagError, match="is a file: reindex takes the bag directory"):
         reindex(writer.path)
+    writer.path.unlink()  # metadata.yaml alone: nothing reindex could rebuild
+    with pytest.raises(BagError, match="the directory has no .mcap file") as error:
+        summarize(tmp_path / "live")
+    assert "reindex" not in str(error.value)
 
 
 @pytest.mark.parametrize("cut", [1, 17, 500, 3000, 9001])
