@@ -6,7 +6,7 @@ Topics:
     ``/joint_states`` (sub, ``sensor_msgs/JointState``, best effort depth 10 so that reliable
     and best-effort publishers both match): angles of any subset of the 26 joints. Its QoS
     can be overridden at start with the standard read-only parameters
-    ``qos_overrides./joint_states.subscription.{reliability,depth,history,durability}``
+    ``qos_overrides./joint_states.subscription.{reliability,depth,history}``
     (e.g. reliable with a deep history, so that a replay loses nothing on a loaded host).
     ``/tf`` (pub, ``tf2_msgs/TFMessage``, reliable depth 100; published as CDR bytes that
     rosbags builds, :mod:`nao_common.cdr`): per joint state, one message
@@ -30,6 +30,7 @@ from rclpy.qos_overriding_options import QoSOverridingOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
+from nao_common import cdr
 from nao_common.lean_spin_node import spin_lean, start_node, until_shutdown
 from nao_description.conversions import (
     is_zero_stamp,
@@ -55,6 +56,7 @@ class StatePublisher(Node):
     def __init__(self) -> None:
         super().__init__("robot_state_publisher")
         self.core = StatePublisherCore()
+        cdr.typestore()  # built now (0.1 s), not at the first /joint_states
         self._last_stamp: tuple[int, int] | None = None
         self._sent_at_stamp: set[str] = set()  # links published at _last_stamp
         self.tf = self.create_publisher(TFMessage, "/tf", TF_QOS)
@@ -69,8 +71,8 @@ class StatePublisher(Node):
                 qos_overriding_options=QoSOverridingOptions.with_default_policies())
         except RuntimeError as error:  # a bad qos_overrides value: "Unexpected QoS override
             # for policy ...", or rcl's "invalid allocator" for a negative depth
-            if not self.context.ok():  # not the overrides: the process is being stopped
-                raise
+            if not self.context.ok() or "context" in str(error).lower():
+                raise  # not the overrides: the process is being stopped
             raise ValueError(f"/joint_states QoS overrides: {error}") from error
         self.get_logger().info("publishing /tf_static and /robot_description; "
                                "waiting for /joint_states")

@@ -34,6 +34,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
+from nao_common import cdr
 from nao_common.dataclass_params import from_flat, to_flat
 from nao_common.lean_spin_node import spin_lean, start_node, until_shutdown
 from nao_common.ros_params import declare_flat
@@ -83,6 +84,7 @@ class PlannerNode(Node):
             self.planner.warm_up()
         self.map_frames: dict[str, str] = {}
         self.tf = TransformTree()
+        cdr.typestore()  # built now (0.1 s), not at the first /tf
         self.create_subscription(OccupancyGrid, "/map", self.on_map, LATCHED)
         self.create_subscription(HeightMap, "/height_map", self.on_height_map, LATCHED)
         # raw: rosbags reads the 100 Hz /tf 3x faster than rclpy builds its messages

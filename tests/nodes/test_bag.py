@@ -314,6 +314,10 @@ def test_play_remaps_a_topic(recording, tmp_path):
         assert pickle.load(f)["topics"]["/replayed/tf_static"] == published[:1]
     bad = nao("bag", "play", str(recording["cwd"] / "A"), "-m", "/tf_static", cwd=tmp_path)
     assert bad.returncode == 2 and "is not OLD:=NEW" in bad.stderr
+    bad = nao("bag", "play", str(recording["cwd"] / "A"), "-m", "/tf_static:=/my topic",
+              cwd=tmp_path)
+    assert bad.returncode == 2 and "'/my topic' is not a valid topic name" in bad.stderr
+    assert "Traceback" not in bad.stderr
     absent = nao("bag", "play", str(recording["cwd"] / "A"), "-m", "/nope:=/x", cwd=tmp_path)
     assert absent.returncode == 1 and "--remap: topics not in the bag: /nope" in absent.stderr
     assert len(absent.stderr.strip().splitlines()) == 1, absent.stderr

@@ -204,6 +204,7 @@ def test_a_signal_while_the_planner_starts_is_a_clean_stop(ros_node, tmp_path):
         _, stderr = process.communicate(timeout=60)
         assert process.returncode == 0, stderr[-3000:]
         assert "Traceback" not in stderr
+        assert "footstep planner ready" not in stderr  # it was stopped while it started
     finally:
         if process.poll() is None:
             process.kill()

@@ -84,7 +84,7 @@ class PlayerNode(Node):
         """Wait until every topic's publisher has a subscriber; False on timeout/shutdown."""
         deadline = time.monotonic() + timeout
         while rclpy.ok(context=self.context):
-            missing = [t for t, p in self.publishers_by_topic.items()
+            missing = [p.topic_name for p in self.publishers_by_topic.values()
                        if p.get_subscription_count() == 0]
             if not missing:
                 time.sleep(0.3)  # discovery is asymmetric: let the readers match us as well

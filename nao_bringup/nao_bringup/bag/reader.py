@@ -32,6 +32,9 @@ def resolve_bag(path: str | Path) -> Path:
     if path.is_file():
         if path.suffix != ".mcap":
             raise BagError(f"'{path}' is not a bag (a directory or an .mcap file)")
+        if recording_lock.being_recorded(path):
+            raise BagError(f"'{path}' is still being recorded: it is complete when the "
+                           "recorder stops")
         return path
     if not (path / METADATA_FILE).is_file():
         files = sorted(path.glob("*.mcap"))

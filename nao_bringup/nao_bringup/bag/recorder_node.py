@@ -48,7 +48,7 @@ from rclpy.signals import SignalHandlerOptions
 from rosbags.interfaces import Qos
 from rosgraph_msgs.msg import Clock as ClockMsg
 
-from nao_bringup.bag.qos import RECORD_DEPTH, qos_from_profile, qos_time_ns, recording_qos
+from nao_bringup.bag.qos import qos_from_profile, qos_time_ns, recording_qos
 from nao_bringup.bag.selection import TopicSelection
 from nao_bringup.bag.typedefs import TypeDefinitionError, TypeDefinitions, hash_string
 from nao_bringup.bag.writer import DEFAULT_CHUNK_SIZE, DEFAULT_FLUSH_INTERVAL, BagWriter, TopicSpec
@@ -87,6 +87,10 @@ class RecordOptions:
 
 
 CLOCK_HISTORY = 200_000  # /clock messages kept for the look-up (400 s at 500 Hz)
+# /clock reader depth: the data readers keep RECORD_DEPTH messages, which lasts much longer
+# for a 50 Hz topic than for a 1 kHz /clock; a /clock dropped while the recorder was starved
+# would stamp the data received then with the /clock before the gap (10 s at 1 kHz)
+CLOCK_DEPTH = 10_000
 NO_CLOCK_WARNING = 5.0  # s of wall time without /clock before --use-sim-time warns
 
 
@@ -117,7 +121,7 @@ class RecorderNode(Node):
         if options.use_sim_time:
             self._clock_subscription = self.create_subscription(
                 ClockMsg, "/clock", self._on_clock,
-                QoSProfile(depth=RECORD_DEPTH, reliability=ReliabilityPolicy.BEST_EFFORT))
+                QoSProfile(depth=CLOCK_DEPTH, reliability=ReliabilityPolicy.BEST_EFFORT))
             self._no_clock_timer = self.create_timer(NO_CLOCK_WARNING, self._warn_no_clock,
                                                      clock=steady)
         self.get_logger().info("Listening for topics...")
@@ -201,6 +205,8 @@ class RecorderNode(Node):
         self._take_queued_clock()
         if not self._clock_values:
             return None
+        if self._before_clock:  # the first /clock was queued: the held messages go first
+            self.flush_before_clock()
         index = bisect_right(self._clock_received, received_ns) - 1
         return self._clock_values[max(index, 0)]
 

@@ -106,7 +106,10 @@ class BagWriter:
             self._file = self.path.open("xb")
         except FileExistsError:
             raise BagWriteError(f"'{self.path}' exists already, not overwriting") from None
-        recording_lock.hold(self._file)  # `bag reindex`, `info` and `play` see it is in use
+        # `bag reindex`, `info` and `play` see it is in use; a handle of its own, so that the
+        # lock lasts until metadata.yaml is written, after the data file is closed
+        self._lock = self.path.open("rb")
+        recording_lock.hold(self._lock)
         # The writer itself never closes a chunk (chunk_size huge): this class decides when,
         # so that each closed chunk is also flushed to the OS at once.
         self._mcap = McapWriter(self._file, chunk_size=2**62, compression=compressions[compression])
@@ -210,7 +213,10 @@ class BagWriter:
         self._mcap.finish()
         self._file.close()
         self.closed = True
-        write_metadata_file(self.directory, info)
+        try:
+            write_metadata_file(self.directory, info)
+        finally:
+            self._lock.close()
         return info
 
     def abort(self) -> None:
@@ -218,6 +224,7 @@ class BagWriter:
         if not self.closed:
             self.closed = True
             self._file.close()
+            self._lock.close()
 
     def _check_open(self) -> None:
         if self.closed:

@@ -180,10 +180,21 @@ def _add_play(subparsers) -> None:
 def _remap(text: str) -> tuple[str, str]:
     """``OLD:=NEW`` -> (``/OLD``, ``/NEW``): absolute topic names (the player's namespace is
     the root)."""
+    from rclpy.exceptions import NameValidationException
+    from rclpy.validate_full_topic_name import validate_full_topic_name
+
     old, sep, new = text.partition(":=")
     if not sep or not old.strip() or not new.strip() or ":=" in new:
         raise argparse.ArgumentTypeError(f"'{text}' is not OLD:=NEW")
-    return tuple(n if n.startswith("/") else f"/{n}" for n in (old.strip(), new.strip()))
+    names = tuple(n if n.startswith("/") else f"/{n}" for n in (old.strip(), new.strip()))
+    for name in names:
+        try:
+            validate_full_topic_name(name)
+        except NameValidationException as error:
+            raise argparse.ArgumentTypeError(
+                f"'{text}': '{name}' is not a valid topic name ({str(error).splitlines()[0]})"
+            ) from None
+    return names
 
 
 # -- reindex --------------------------------------------------------------------------------
