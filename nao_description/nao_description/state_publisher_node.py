@@ -26,12 +26,12 @@ import sys
 import rclpy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.qos_overriding_options import QoSOverridingOptions
 from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 
 from nao_common import cdr
 from nao_common.lean_spin_node import spin_lean, start_node, until_shutdown
+from nao_common.qos_overrides import overridable_subscription
 from nao_description.conversions import (
     is_zero_stamp,
     joint_state_positions,
@@ -65,15 +65,8 @@ class StatePublisher(Node):
         self.description.publish(String(data=nao_urdf()))
         stamp = self.get_clock().now().to_msg()
         self.tf_static.publish(tf_message(self.core.static_transforms(), stamp))
-        try:
-            self.create_subscription(
-                JointState, "/joint_states", self.on_joint_state, JOINT_STATES_QOS,
-                qos_overriding_options=QoSOverridingOptions.with_default_policies())
-        except RuntimeError as error:  # a bad qos_overrides value: "Unexpected QoS override
-            # for policy ...", or rcl's "invalid allocator" for a negative depth
-            if not self.context.ok() or "context" in str(error).lower():
-                raise  # not the overrides: the process is being stopped
-            raise ValueError(f"/joint_states QoS overrides: {error}") from error
+        overridable_subscription(self, JointState, "/joint_states", self.on_joint_state,
+                                 JOINT_STATES_QOS)
         self.get_logger().info("publishing /tf_static and /robot_description; "
                                "waiting for /joint_states")
 

@@ -51,6 +51,7 @@ from sensor_msgs.msg import CameraInfo, Image, Imu, JointState, PointCloud2
 
 from nao_common.dataclass_params import from_flat, to_flat
 from nao_common.lean_spin_node import spin_lean, start_node, until_shutdown
+from nao_common.qos_overrides import overridable_publisher
 from nao_common.ros_params import declare_flat
 from nao_description.joints import JOINT_NAMES
 from nao_msgs.msg import FootPressure, JointCommand, SimStatus
@@ -80,12 +81,12 @@ class SimNode(Node):
         self.sim = NaoSimulation(self.params)
 
         self.pub_clock = self.create_publisher(Clock, "/clock", SENSOR_QOS)
-        self.pub_joints = self.create_publisher(JointState, "/joint_states", SENSOR_QOS)
-        self.pub_imu = self.create_publisher(Imu, "/imu/data", SENSOR_QOS)
-        self.pub_pressure = self.create_publisher(FootPressure, "/foot_pressure", SENSOR_QOS)
-        self.pub_truth = self.create_publisher(Odometry, "/ground_truth/odom", SENSOR_QOS)
-        self.pub_depth = self.create_publisher(PointCloud2, "/depth/points", SENSOR_QOS)
-        self.pub_status = self.create_publisher(SimStatus, "/sim/status", SENSOR_QOS)
+        self.pub_joints = overridable_publisher(self, JointState, "/joint_states", SENSOR_QOS)
+        self.pub_imu = overridable_publisher(self, Imu, "/imu/data", SENSOR_QOS)
+        self.pub_pressure = overridable_publisher(self, FootPressure, "/foot_pressure", SENSOR_QOS)
+        self.pub_truth = overridable_publisher(self, Odometry, "/ground_truth/odom", SENSOR_QOS)
+        self.pub_depth = overridable_publisher(self, PointCloud2, "/depth/points", SENSOR_QOS)
+        self.pub_status = overridable_publisher(self, SimStatus, "/sim/status", SENSOR_QOS)
         camera_on = self.params.camera.rate > 0
         self.renderer = None
         if camera_on:  # at start: the first render would have raised mid-run

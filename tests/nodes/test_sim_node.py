@@ -4,6 +4,9 @@ and a fuzz of bad joint commands that the node survives."""
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -18,7 +21,13 @@ from nao_description.joints import JOINT_NAMES
 from nao_msgs.msg import JointCommand, SimStatus
 from nao_msgs.srv import ResetSimulation
 
-QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+QOS = QoSProfile(depth=2000, reliability=ReliabilityPolicy.RELIABLE)
+# The simulator's sensor writers keep 100 samples; lockstep runs at 10x real time and more, so
+# a slow observer (this test on a loaded host: 921 of 1000 ticks in CI-like runs) lost
+# samples. The determinism test asks the writers, through the standard QoS overrides, to keep
+# every sample until this reader has it.
+DEEP_WRITERS = {"qos_overrides": {topic: {"publisher": {"depth": 2000}}
+                                  for topic in ("/joint_states", "/depth/points")}}
 
 
 def write_system(tmp_path, sim_params: dict, stand: bool = True, sim_time: bool = False):
@@ -58,7 +67,8 @@ def record(ros_node, tmp_path, run: str, until: float) -> dict[str, dict[int, by
                                             # our reader's side of the match may come after
                                             # the writer's: tick 0 must still be ahead
                                             "start_delay": 2.0,
-                                            "noise.joint_position_std": 0.001}):
+                                            "noise.joint_position_std": 0.001,
+                                            **DEEP_WRITERS}):
             assert ros_node.spin_until(lambda: max(joints, default=0) >= until * 1e9, 120.0)
     finally:
         for sub in subs:
@@ -70,7 +80,7 @@ def test_lockstep_runs_are_byte_identical(ros_node, tmp_path):
     first = record(ros_node, tmp_path, "a", until=10.0)
     second = record(ros_node, tmp_path, "b", until=10.0)
     joints = sorted(set(first["/joint_states"]) & set(second["/joint_states"]))
-    assert len(joints) >= 950, f"only {len(joints)} common ticks"
+    assert len(joints) >= 1000, f"only {len(joints)} common ticks"  # none lost
     assert joints[0] == 0
     differing = [t for t in joints if first["/joint_states"][t] != second["/joint_states"][t]]
     assert not differing, f"{len(differing)} ticks differ, first at {differing[0] * 1e-9} s"
@@ -258,3 +268,14 @@ def test_a_second_answer_to_a_resent_tick_is_not_a_rejected_command(ros_node, tm
         assert len(seen) > len(set(seen)), "no tick was sent twice"
         last = max(statuses, key=lambda s: s.tick)
         assert last.rejected_commands == 0, last.last_command_error
+
+
+def test_a_bad_qos_override_is_one_line_and_exit_1(tmp_path):
+    result = subprocess.run(
+        [sys.executable, "-m", "nao_sim.sim_node", "--ros-args", "-p",
+         "qos_overrides./joint_states.publisher.reliability:=sometimes"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=60,
+        env={**os.environ, "MUJOCO_GL": "egl"})
+    assert result.returncode == 1, result.stderr[-2000:]
+    assert "sim: error: cannot start: /joint_states QoS overrides" in result.stderr
+    assert "Traceback" not in result.stderr
