@@ -18,7 +18,8 @@ PACKAGES = sorted(p.parent.name for p in ROOT.glob("nao_*/setup.py"))
 # Modules allowed to import rclpy: ROS adapters (nodes), the CLI and the orchestrator.
 ADAPTER_DIRS = ("nao_bringup/nao_bringup/cli", "nao_bringup/nao_bringup/orchestrator",
                 "nao_common/nao_common/ros_params.py",
-                "nao_common/nao_common/action_client.py")
+                "nao_common/nao_common/action_client.py",
+                "nao_common/nao_common/qos_overrides.py")
 
 
 def is_adapter(path: Path) -> bool:
