@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import functools
 
+TF_MESSAGE = "tf2_msgs/msg/TFMessage"
+
 
 @functools.cache
 def typestore():

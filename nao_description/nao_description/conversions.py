@@ -18,8 +18,6 @@ from sensor_msgs.msg import JointState
 from nao_common import cdr
 from tf2_msgs.msg import TFMessage
 
-TF_TYPE = "tf2_msgs/msg/TFMessage"
-
 
 def se3_values(pose: pin.SE3) -> tuple[float, float, float, float, float, float, float]:
     """(x, y, z [m], qx, qy, qz, qw) of a ``pin.SE3`` (unit quaternion)."""
@@ -70,7 +68,7 @@ def tf_message_cdr(transforms: Iterable[tuple[str, str, pin.SE3]], stamp: Time) 
         items.append(stamped(header=header(stamp=when, frame_id=parent), child_frame_id=child,
                              transform=transform(translation=vector(x=x, y=y, z=z),
                                                  rotation=quaternion(x=qx, y=qy, z=qz, w=qw))))
-    return cdr.serialize(t[TF_TYPE](transforms=items), TF_TYPE)
+    return cdr.serialize(t[cdr.TF_MESSAGE](transforms=items), cdr.TF_MESSAGE)
 
 
 def joint_state_positions(msg: JointState) -> dict[str, float]:

@@ -18,7 +18,6 @@ from nao_msgs.msg import Footstep, FootstepPlan, HeightMap
 
 COLOURS = {LEFT: (0.1, 0.7, 0.2), 1: (0.8, 0.2, 0.2)}  # left green, right red
 SOLE_THICKNESS = 0.005  # m, marker height
-TF_TYPE = "tf2_msgs/msg/TFMessage"
 
 TfEdge = tuple[str, str, tuple[float, float, float], tuple[float, float, float, float], float]
 
@@ -28,7 +27,7 @@ def tf_edges_from_cdr(data: bytes) -> list[TfEdge]:
     a serialized ``tf2_msgs/TFMessage``, read by rosbags (3x faster than rclpy's messages:
     :mod:`nao_common.cdr`), which matters at /tf's 100 Hz. ValueError for a payload that is not
     a TFMessage."""
-    msg = cdr.deserialize(data, TF_TYPE)
+    msg = cdr.deserialize(data, cdr.TF_MESSAGE)
     edges = []
     for t in msg.transforms:
         tr, q, stamp = t.transform.translation, t.transform.rotation, t.header.stamp

@@ -89,7 +89,8 @@ class PlannerNode(Node):
         self.create_subscription(HeightMap, "/height_map", self.on_height_map, LATCHED)
         # raw: rosbags reads the 100 Hz /tf 3x faster than rclpy builds its messages
         self.create_subscription(TFMessage, "/tf", self.on_tf, TF_QOS, raw=True)
-        self.create_subscription(TFMessage, "/tf_static", self.on_tf_static, TF_STATIC_QOS)
+        self.create_subscription(TFMessage, "/tf_static", self.on_tf_static, TF_STATIC_QOS,
+                                 raw=True)
         self.pub_plan = self.create_publisher(FootstepPlan, "/footstep_plan", LATCHED)
         self.pub_markers = self.create_publisher(MarkerArray, "~/markers", 10)
         self.create_service(PlanFootsteps, "/plan_footsteps", self.on_plan)
@@ -117,28 +118,25 @@ class PlannerNode(Node):
         self.get_logger().info(f"{kind} map {cols}x{rows} at {source.resolution:.6g} m in "
                                f"'{self.map_frames[kind]}'")
 
-    def on_tf(self, data: bytes) -> None:
-        """A serialized /tf message: each transform with its stamp (bad ones are skipped)."""
+    def on_tf(self, data: bytes, static: bool = False) -> None:
+        """A serialized /tf (or /tf_static) message: each transform with its stamp (none for
+        a static one: valid at all times); bad ones are skipped."""
+        topic = "/tf_static" if static else "/tf"
         try:
             edges = tf_edges_from_cdr(data)
         except ValueError as error:
-            self.get_logger().warning(f"/tf message skipped: {error}",
+            self.get_logger().warning(f"{topic} message skipped: {error}",
                                       throttle_duration_sec=10.0)
             return
         for parent, child, translation, quaternion, stamp in edges:
             try:
-                self.tf.set_pose(parent, child, translation, quaternion, stamp)
+                self.tf.set_pose(parent, child, translation, quaternion,
+                                 None if static else stamp)
             except ValueError:
                 continue
 
-    def on_tf_static(self, msg: TFMessage) -> None:
-        for t in msg.transforms:
-            tr, q = t.transform.translation, t.transform.rotation
-            try:
-                self.tf.set_pose(t.header.frame_id, t.child_frame_id, (tr.x, tr.y, tr.z),
-                                 (q.x, q.y, q.z, q.w))  # no stamp: valid at all times
-            except ValueError:
-                continue
+    def on_tf_static(self, data: bytes) -> None:
+        self.on_tf(data, static=True)
 
     def current_feet(self, frame: str) -> list[tuple[float, float, float]]:
         """(x, y, yaw) of l_sole and r_sole in ``frame`` from /tf and /tf_static; raises

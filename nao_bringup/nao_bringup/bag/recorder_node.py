@@ -112,7 +112,6 @@ class RecorderNode(Node):
         self.create_timer(options.poll_period, self.discover, clock=steady)
         self.create_timer(max(0.05, min(0.25, options.flush_interval / 4)),
                           self.writer.maybe_flush, clock=steady)
-        self._sim_time_ns: int | None = None  # the first /clock taken (--use-sim-time)
         # the /clock messages taken: reception wall times [ns] (non-decreasing) and sim times
         self._clock_received: list[int] = []
         self._clock_values: list[int] = []
@@ -188,8 +187,6 @@ class RecorderNode(Node):
                        else 0)  # non-decreasing, for the look-up (a wall clock step back)
         self._clock_received.append(received)
         self._clock_values.append(value)
-        if self._sim_time_ns is None:
-            self._sim_time_ns = value
         if len(self._clock_received) > 2 * CLOCK_HISTORY:
             del self._clock_received[:-CLOCK_HISTORY], self._clock_values[:-CLOCK_HISTORY]
 
@@ -213,14 +210,16 @@ class RecorderNode(Node):
     def flush_before_clock(self) -> None:
         """Write the messages held until the first /clock, stamped with it (or 0 if none came:
         the recording ends)."""
-        stamp = self._sim_time_ns or 0
+        # the first /clock: held messages are written as soon as there is one, before the
+        # history is ever trimmed
+        stamp = self._clock_values[0] if self._clock_values else 0
         for topic, data in self._before_clock:
             self.writer.write(topic, stamp, data)
         self._before_clock.clear()
 
     def _warn_no_clock(self) -> None:
         self._no_clock_timer.cancel()
-        if self._sim_time_ns is None:
+        if not self._clock_values:
             self.get_logger().warning(
                 f"--use-sim-time: no /clock in {NO_CLOCK_WARNING:g} s; the "
                 f"{len(self._before_clock)} messages taken so far (and the next ones) are held "

@@ -17,7 +17,8 @@ from typing import BinaryIO
 
 
 def hold(file: BinaryIO) -> None:
-    """Mark ``file`` (open for writing) as being recorded until it is closed."""
+    """Mark the file behind ``file`` (any open handle of it) as being recorded until that
+    handle is closed."""
     fcntl.flock(file.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
 
 
