@@ -305,14 +305,16 @@ def push_seed(key, g_seed, parent_code, eps, state, hp, cos_b, sin_b, field, fie
 
 @njit(cache=True)
 def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, field,
-                  field_cols, goal_hp, max_expansions, scratch_ok, scratch_stamp, reach):
+                  field_cols, goal_hp, max_expansions, scratch_ok, scratch_stamp, reach,
+                  tunnel):
     """Run one weighted A* pass (ε = floats[1], pass number ints[4]) until FOUND, EXHAUSTED,
     YIELD (CHUNK expansions or the expansion limit) or NEED_GOAL (ints[2]: the key whose goal
     step Python must compute); -1 / -2: the caller grows the heap / the INCONS list.
 
     A state is closed in this pass iff ``nodes[key].closed == ints[4]``. When a closed state's
     g improves it is re-opened if ints[6] is 1 (A*: optimal also with a heuristic that is only
-    admissible) and otherwise put into INCONS (ARA*'s ImprovePath)."""
+    admissible) and otherwise put into INCONS (ARA*'s ImprovePath). A non-empty ``tunnel``
+    (bool per ``key // 2``) drops the successors it does not mark."""
     (cand_start, cand_count, group_start, group_count, member_start, member_count, members,
      key_off, cell_off, costs, land, sweep, dix, diy, to_bin) = tables
     nodes, goal_cost, heap, ints, floats, incons = state
@@ -327,6 +329,7 @@ def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, 
                                                          goal_hp[6])
     chunk_end = ints[1] + CHUNK
     chosen = np.empty(64, np.int64)  # one successor per action: params.MAX_ACTIONS
+    tunnelled = len(tunnel) > 0
     while ints[0] > 0:
         if ints[0] + 64 > len(heap):
             return -1  # the caller grows the heap and resumes
@@ -401,6 +404,8 @@ def search_kernel(tables, covers, dist, prefix, swept, state, hp, cos_b, sin_b, 
         for j in range(n_out):
             m = chosen[j]
             key = base + key_off[m]
+            if tunnelled and not tunnel[key >> 1]:
+                continue
             node = nodes[key]
             ng = gs + costs[m]
             if node.g != 0.0 and ng >= node.g:
@@ -544,11 +549,18 @@ class CompiledSearch:
     :func:`~nao_footstep_planner.search.anytime_passes` (one pass for A* and weighted A*)."""
 
     def __init__(self, problem, heuristic_name: str, epsilon: float, deadline: float,
-                 max_expansions: int, field=None) -> None:
+                 max_expansions: int, field=None, tunnel: np.ndarray | None = None) -> None:
+        """``tunnel``: None, or a bool per ``cell * bins + b`` (both feet): beyond the start
+        stances' successors (all of them), the search generates only the states it marks
+        (:mod:`~nao_footstep_planner.tunnel`)."""
         from nao_footstep_planner.planner import START_KEYS
 
         self.problem = problem
         self.deadline, self.max_expansions = deadline, max_expansions
+        # a pass stops after ``patience`` s without a cheaper solution ("stalled"), and once
+        # a solution is cheaper than ``stop_below`` ("improved")
+        self.patience, self.stop_below = math.inf, -math.inf
+        self._cheapest, self._cheaper_at = math.inf, time.perf_counter()
         if not fits(problem):
             raise ValueError("the map has too many states for the compiled core's 32-bit "
                              "parent field: plan in the Python core")
@@ -568,6 +580,7 @@ class CompiledSearch:
                                  tails.get(0, -1.0), tails.get(1, -1.0), problem.max_reach])
         self.ints, self.floats = self.state[3], self.state[4]
         self.goal_from_start = None
+        self.tunnel = np.zeros(0, np.bool_) if tunnel is None else tunnel
         for start in START_KEYS.values():
             for k, cost, _ in problem.expand(start):
                 if k == GOAL:
@@ -591,7 +604,9 @@ class CompiledSearch:
 
     def improve_path(self) -> str:
         """One pass until the goal would be expanded next (""), OPEN is empty ("exhausted"),
-        or the time / expansion limit ("time_limit" / "expansion_limit")."""
+        the time / expansion limit ("time_limit" / "expansion_limit"), ``patience`` s
+        without a cheaper solution ("stalled"), or a solution cheaper than ``stop_below``
+        ("improved"); the last four are checked every CHUNK expansions."""
         problem, state = self.problem, self.state
         deadline, max_expansions = self.deadline, self.max_expansions
         while True:
@@ -599,7 +614,7 @@ class CompiledSearch:
                                  self.prefix, problem.expander.swept, tuple(state), self.hp,
                                  self.cos_b, self.sin_b, self.values, self.cols, self.goal_hp,
                                  max_expansions, self.scratch_ok, self.scratch_stamp,
-                                 self.packed.reach)
+                                 self.packed.reach, self.tunnel)
             if code == NEED_GOAL:
                 s = int(self.ints[2])
                 ix, iy, b, side = problem.unpack(s)
@@ -617,12 +632,24 @@ class CompiledSearch:
             elif code == YIELD:
                 if self.ints[1] >= max_expansions:
                     return "expansion_limit"
-                if time.perf_counter() > deadline:
+                now = time.perf_counter()
+                if now > deadline:
                     return "time_limit"
+                if self.g_goal < self.stop_below:
+                    return "improved"
+                if self._stalled(now):
+                    return "stalled"
             elif code == FOUND:
                 return ""
             else:
                 return "" if self.g_goal < math.inf else "exhausted"
+
+    def _stalled(self, now: float) -> bool:
+        """Whether there is a solution and none cheaper came for ``patience`` s."""
+        if self.g_goal < self._cheapest:
+            self._cheapest, self._cheaper_at = self.g_goal, now
+            return False
+        return self._cheapest < math.inf and now - self._cheaper_at > self.patience
 
     def lowest_pending(self) -> float:
         """min over OPEN ∪ INCONS of g + h (the denominator of ARA*'s bound)."""
@@ -701,7 +728,7 @@ def warm_up() -> None:
     push_seed(2, 0.1, 2, 1.0, state, hp, cs, cs, np.zeros(1), 1)
     search_kernel(tables, covers, np.zeros(1, np.float32), np.zeros(1, np.int32), True, state,
                   hp, cs, cs, np.zeros(1), 1, np.zeros(7), 0, np.zeros(1, np.bool_),
-                  np.zeros(1, i64), np.zeros(1))
+                  np.zeros(1, i64), np.zeros(1), np.zeros(0, np.bool_))
     rebuild_open(state, 1.0, False, hp, cs, cs, np.zeros(1), 1, np.empty((1, 3)))
     rebuild_open(state, 1.0, True, hp, cs, cs, np.zeros(1), 1, np.empty((8, 3)))
     _warm = True

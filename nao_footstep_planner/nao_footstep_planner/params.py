@@ -144,6 +144,16 @@ class SearchParams:
     epsilon_decrement: float = 0.1
     epsilon_factor: float = 0.5
     max_expansions: int = 2000000  # hard cap per request
+    # ARA* in the compiled core, refined in tunnels (tunnel.py): once ARA* found no cheaper
+    # plan for tunnel_patience s, it takes turns of tunnel_slice s with A* passes (admissible
+    # geodesic heuristic) over only the states within tunnel_radius and tunnel_yaw_bins of
+    # the best plan's, each pass around the newest best plan, which get tunnel_share of each
+    # turn; tunnel_radius 0: ARA* alone
+    tunnel_patience: float = 0.1  # s
+    tunnel_slice: float = 0.1  # s
+    tunnel_share: float = 0.7
+    tunnel_radius: float = 0.12  # m
+    tunnel_yaw_bins: int = 3
     # every planner (A*, weighted A*, ARA*) on 2D maps with the euclidean, euclidean_step,
     # geodesic or dijkstra heuristic runs in the compiled core (compiled_search), unless the
     # request records its expanded states; height maps and rtr: the Python core (search.py)
@@ -205,5 +215,12 @@ class PlannerParams:
                 or not 0 < self.search.epsilon_factor <= 1):
             raise ValueError("search.initial_epsilon must be >= 1, epsilon_decrement > 0, "
                              "0 < epsilon_factor <= 1")
+        sp = self.search
+        if (not sp.tunnel_patience >= 0 or not sp.tunnel_slice > 0
+                or not 0 < sp.tunnel_share < 1 or not sp.tunnel_radius >= 0
+                or sp.tunnel_yaw_bins < 0):
+            raise ValueError("search.tunnel_patience must be >= 0, tunnel_slice > 0, "
+                             "0 < tunnel_share < 1, tunnel_radius >= 0 and "
+                             "tunnel_yaw_bins >= 0")
         if self.search.time_limit <= 0 or self.local.budget <= 0:
             raise ValueError("time limits must be positive")

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from nao_footstep_planner import compiled_search, geodesic, precompile
+from nao_footstep_planner import compiled_search, geodesic, precompile, tunnel
 from nao_footstep_planner.collision import FootstepChecker
 from nao_footstep_planner.expansion import CompiledTable, Expander
 from nao_footstep_planner.geometry import (
@@ -35,6 +35,7 @@ from nao_footstep_planner.terrain import PAD, MapSource, Terrain2D, TerrainHeigh
 
 Pose = tuple[float, float, float]
 COMPILED_HEURISTICS = ("euclidean", "euclidean_step", "geodesic", "dijkstra")
+ADMISSIBLE_HEURISTICS = ("euclidean", "euclidean_step", "geodesic")
 START_KEYS = {LEFT: -2, RIGHT: -3}  # start state: the given foot is the stance foot
 SIDE_NAMES = {LEFT: "left", RIGHT: "right"}
 
@@ -415,13 +416,21 @@ class FootstepPlanner:
         setup = time.perf_counter() - started
         remaining = max(0.0, limit - setup)
         if self._compiled(settings, request) and compiled_search.fits(problem):
-            # A* (ε 1) and weighted A* (final = ε0) are ARA* with a single pass
-            search = compiled_search.compiled_arastar(
-                problem, settings["heuristic"], eps0, final,
-                epsilon_decrement=self.params.search.epsilon_decrement,
-                epsilon_factor=self.params.search.epsilon_factor, time_limit=remaining,
-                max_expansions=self.params.search.max_expansions,
-                field=getattr(problem.h, "field", None))
+            sp = self.params.search
+            field = getattr(problem.h, "field", None)
+            if planner == "arastar" and sp.tunnel_radius > 0:
+                search = tunnel.arastar_with_tunnel(
+                    problem, settings["heuristic"], eps0, sp.epsilon_decrement,
+                    sp.epsilon_factor, remaining, sp.max_expansions, field,
+                    lambda: field if field is not None else self._geodesic_field(problem),
+                    sp.tunnel_patience, sp.tunnel_slice, sp.tunnel_share, sp.tunnel_radius,
+                    sp.tunnel_yaw_bins,
+                    admissible=settings["heuristic"] in ADMISSIBLE_HEURISTICS)
+            else:  # A* (ε 1) and weighted A* (final = ε0) are ARA* with a single pass
+                search = compiled_search.compiled_arastar(
+                    problem, settings["heuristic"], eps0, final,
+                    epsilon_decrement=sp.epsilon_decrement, epsilon_factor=sp.epsilon_factor,
+                    time_limit=remaining, max_expansions=sp.max_expansions, field=field)
             return self.result(problem, search, settings, time.perf_counter() - started, setup)
         search = anytime_search(problem, list(START_KEYS.values()), initial_epsilon=eps0,
                                 final_epsilon=final,
@@ -431,6 +440,13 @@ class FootstepPlanner:
                                 max_expansions=self.params.search.max_expansions,
                                 record_expanded=request.record_expanded)
         return self.result(problem, search, settings, time.perf_counter() - started, setup)
+
+    def _geodesic_field(self, problem: FootstepProblem) -> geodesic.GeodesicField:
+        """The geodesic heuristic's field of a problem's goal (for the tunnel refinement)."""
+        heuristic = make_heuristic("geodesic", (problem.goals[LEFT], problem.goals[RIGHT]),
+                                   self.lattice, problem.terrain,
+                                   margin=self.params.collision.margin)
+        return heuristic.field
 
     def _compiled(self, settings: dict, request: PlanRequest) -> bool:
         """Whether a request runs in the compiled core (2D, a heuristic it knows, no recorded

@@ -134,15 +134,18 @@ class PassCore(Protocol):
 
 def anytime_passes(core: PassCore, epsilon: float, final_epsilon: float,
                    epsilon_decrement: float, epsilon_factor: float, deadline: float,
-                   started: float) -> SearchResult:
+                   started: float, known: float = math.inf) -> SearchResult:
     """ARA*'s outer loop (see :func:`anytime_search`): passes with decreasing ε, each improved
-    solution reported with its bound ``min(ε, cost / min over OPEN ∪ INCONS of (g + h))``."""
+    solution reported with its bound ``min(ε, cost / min over OPEN ∪ INCONS of (g + h))``.
+
+    ``known``: the caller's best cost so far (a search resumed in slices): an interrupted pass
+    whose solution is not cheaper reports nothing (its bound costs a scan of OPEN)."""
     result = SearchResult()
     last_cost = last_bound = math.inf
     while True:
         reason = core.improve_path()
         g_goal = core.g_goal
-        if g_goal < math.inf:
+        if g_goal < math.inf and (g_goal < known or not reason):
             # cost / min over OPEN ∪ INCONS of (g + h) bounds the solution at any time (every
             # state whose g improved since its expansion is pending); ε only once the pass has
             # finished. An interrupted pass also keeps the last proven bound (a cheaper path is

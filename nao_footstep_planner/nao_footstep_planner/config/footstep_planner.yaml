@@ -27,7 +27,8 @@ footstep_planner:
       ihm_slope: 2.0, tolerance: 0.003}
     search: {planner: arastar, heuristic: dijkstra, time_limit: 2.0, initial_epsilon: 3.0,
       epsilon_decrement: 0.1, epsilon_factor: 0.5, max_expansions: 2000000, compiled: true,
-      dijkstra_resolution: 0.05, dijkstra_narrow_penalty: 10.0}
+      tunnel_patience: 0.1, tunnel_slice: 0.1, tunnel_share: 0.7, tunnel_radius: 0.12,
+      tunnel_yaw_bins: 3, dijkstra_resolution: 0.05, dijkstra_narrow_penalty: 10.0}
     publish_expanded: false
     warm_up: true
     transform_tolerance: 1.0

@@ -1,4 +1,5 @@
-"""Shared helpers: maps, and an independent checker of returned plans.
+"""Shared helpers: maps, an independent checker of returned plans, and a brute-force
+uniform-cost search over a problem's successors.
 
 The checker does not use the planner's geometry code: it samples each sole rectangle on a 2 mm
 grid and looks the samples up in the occupancy grid, and it tests the step-range polygon with
@@ -7,13 +8,15 @@ half-planes of its own.
 
 from __future__ import annotations
 
+import heapq
 import math
 
 import numpy as np
 import pytest
 
 from nao_footstep_planner.params import PlannerParams
-from nao_footstep_planner.planner import FootPose, PlanResult
+from nao_footstep_planner.planner import START_KEYS, FootPose, PlanResult
+from nao_footstep_planner.search import GOAL
 
 SAMPLE = 0.002  # m between sole samples
 
@@ -84,3 +87,36 @@ def check_plan(result: PlanResult, params: PlannerParams, grid: np.ndarray | Non
 @pytest.fixture
 def plan_checker():
     return check_plan
+
+
+def uniform_cost_search(problem, mask: np.ndarray | None = None) -> tuple[float, list[int]]:
+    """(optimal cost, an optimal key path ending in GOAL) by uniform-cost search over the
+    problem's successor function, no heuristic. With a ``mask`` (a bool per lattice
+    ``key // 2``), beyond the start stances' successors only the states it marks."""
+    dist = {k: 0.0 for k in START_KEYS.values()}
+    parent: dict[int, int] = {}
+    heap = [(0.0, k) for k in START_KEYS.values()]
+    done = set()
+    while heap:
+        d, s = heapq.heappop(heap)
+        if s in done:
+            continue
+        if s == GOAL:
+            path = [GOAL]
+            while path[-1] in parent:
+                path.append(parent[path[-1]])
+            return d, path[::-1]
+        done.add(s)
+        for s2, c in problem.successors(s):
+            if mask is not None and s >= 0 and s2 != GOAL and not mask[s2 >> 1]:
+                continue
+            if d + c < dist.get(s2, math.inf):
+                dist[s2] = d + c
+                parent[s2] = s
+                heapq.heappush(heap, (d + c, s2))
+    return math.inf, []
+
+
+@pytest.fixture(scope="session")
+def brute_force():
+    return uniform_cost_search

@@ -4,7 +4,6 @@ its bound; the Dijkstra heuristic's admissibility is measured; the aborting loca
 
 from __future__ import annotations
 
-import heapq
 import math
 import time
 
@@ -22,7 +21,7 @@ REQUEST = PlanRequest((0.15, 0.45, 0.0), (0.15, 0.35, 0.0), (0.68, 0.45, 0.3),
 
 
 @pytest.fixture(scope="module")
-def small_world():
+def small_world(brute_force):
     """0.9 x 0.8 m at 1 cm with a block in the way, on a coarse lattice (2 cm, 16 bins), with
     a 1 cm sole margin (the default 0.1 m body margin leaves no room on so small a map)."""
     grid = np.zeros((80, 90), np.int8)
@@ -32,36 +31,7 @@ def small_world():
     planner = FootstepPlanner(params)
     planner.set_occupancy_grid(MapSource(grid, 0.01))
     problem, _ = planner.prepare(REQUEST)
-    return planner, grid, dijkstra_cost(problem)
-
-
-def dijkstra_cost(problem) -> float:
-    """Brute force: uniform-cost search over the same successor function, no heuristic."""
-    return brute_force(problem)[0]
-
-
-def brute_force(problem) -> tuple[float, list[int]]:
-    """(optimal cost, an optimal key path ending in GOAL) by uniform-cost search."""
-    dist = {k: 0.0 for k in START_KEYS.values()}
-    parent: dict[int, int] = {}
-    heap = [(0.0, k) for k in START_KEYS.values()]
-    done = set()
-    while heap:
-        d, s = heapq.heappop(heap)
-        if s in done:
-            continue
-        if s == GOAL:
-            path = [GOAL]
-            while path[-1] in parent:
-                path.append(parent[path[-1]])
-            return d, path[::-1]
-        done.add(s)
-        for s2, c in problem.successors(s):
-            if d + c < dist.get(s2, math.inf):
-                dist[s2] = d + c
-                parent[s2] = s
-                heapq.heappush(heap, (d + c, s2))
-    return math.inf, []
+    return planner, grid, brute_force(problem)[0]
 
 
 def test_astar_is_optimal(small_world, plan_checker):
@@ -223,7 +193,7 @@ def test_compiled_and_python_astar_return_the_brute_force_optimum(small_world, h
     assert costs[False][0] == pytest.approx(optimal, abs=1e-9)
 
 
-def test_geodesic_heuristic_is_admissible_along_an_optimal_plan(small_world):
+def test_geodesic_heuristic_is_admissible_along_an_optimal_plan(small_world, brute_force):
     """h <= the remaining cost on every state of an optimal plan, and at least euclidean_step
     (on this short request the grid bound's offsets leave euclidean_step the larger one)."""
     planner, _, optimal = small_world
