@@ -34,6 +34,8 @@ at each yaw bin between 0 and 45 degrees (the lattice's anisotropy).
 ``--resolution`` (about 2 min) proves the wall_gap optimum (as ``--proof``, one run each) on
 coarser lattices (RESOLUTIONS: cell size, yaw bins), with the default ARA*'s plan after 1 s
 on each: what a coarser state space buys in proof time and costs in plan cost.
+``--tunnel`` (about 2 min) runs the default request (ARA* from ε = 3, dijkstra heuristic) with
+and without its tunnel refinement (:mod:`nao_footstep_planner.tunnel`) at 1 and 2 s.
 The dijkstra heuristic's admissibility is measured along
 the best plan: max over its states of h(s) / (remaining cost of that plan), and at the start
 against the optimum. The local planner (aborting A*, 15 ms budget) is timed over cycles along a
@@ -71,6 +73,7 @@ WITHIN = 1.0  # s: the "cost within 1 s" column (the goal for the optimal plan)
 SWEEP_EPSILONS = (1.0, 1.02, 1.05, 1.1, 1.2, 1.5, 2.0, 3.0)  # --sweep: weighted A*'s ε
 SWEEP_LIMIT = 120.0  # s per --sweep request: long enough to end on the 4 x 4 maps
 RESOLUTIONS = ((0.01, 64), (0.01, 32), (0.02, 64), (0.02, 32))  # --resolution: m, yaw bins
+TUNNEL_LIMITS = (1.0, 2.0)  # --tunnel: s per request (2 s: the default time_limit)
 
 
 def room(size: float = 4.0) -> np.ndarray:
@@ -299,6 +302,9 @@ def main() -> int:
                              "the free-space cost per heading, into the results")
     parser.add_argument("--resolution", action="store_true",
                         help="the proved wall_gap optimum on coarser lattices, into the results")
+    parser.add_argument("--tunnel", action="store_true",
+                        help="the default ARA* with and without its tunnel refinement at "
+                             "TUNNEL_LIMITS, into the results")
     parser.add_argument("--local-only", action="store_true",
                         help="re-run only the local planner into the existing results")
     args = parser.parse_args()
@@ -332,6 +338,8 @@ def main() -> int:
                   [r["expansions"] for r in runs], entry["equals_optimum"], flush=True)
             RESULTS.write_text(json.dumps(results, indent=1))
         return 0
+    if args.tunnel:
+        return tunnel_main(planner, all_maps, names, repeats)
     if args.sweep:
         return sweep_main(planner, all_maps, args.maps or [n for n in names if "4x4" in n],
                           repeats)
@@ -356,7 +364,8 @@ def main() -> int:
     if RESULTS.exists():  # the --proof, --sweep and --deficit sections (each dated) stay
         previous = json.loads(RESULTS.read_text())
         results.update({k: previous[k] for k in ("proved_optimum", "epsilon_sweep",
-                                                 "heuristic_deficit", "lattice_resolution")
+                                                 "heuristic_deficit", "lattice_resolution",
+                                                 "tunnel_refinement")
                         if k in previous})
     for map_name in names:
         source, request = all_maps[map_name]
@@ -422,6 +431,44 @@ def resolution_main(all_maps: dict) -> int:
               default.cost, flush=True)
     results["lattice_resolution"] = {"date": datetime.now(UTC).isoformat(),
                                      "command": f"{COMMAND} --resolution", "rows": rows}
+    RESULTS.write_text(json.dumps(results, indent=1))
+    print(f"wrote {RESULTS}")
+    return 0
+
+
+def tunnel_main(planner: FootstepPlanner, all_maps: dict, names: list[str], repeats: int) -> int:
+    """The default request (ARA* from ε = 3, dijkstra) at each of TUNNEL_LIMITS, with the
+    tunnel refinement (the default) and without it (``search.tunnel_radius`` 0), into
+    ``results["tunnel_refinement"]``."""
+    results = json.loads(RESULTS.read_text())
+    optima = json.loads(OPTIMUM.read_text()) if OPTIMUM.exists() else {}
+    radius = planner.params.search.tunnel_radius
+    section = {"date": datetime.now(UTC).isoformat(), "command": f"{COMMAND} --tunnel",
+               "tunnel": dataclasses.asdict(planner.params.search), "maps": {}}
+    try:
+        for name in names:
+            source, request = all_maps[name]
+            optimum = (optima.get(name) or {}).get("cost")
+            load_before = load_average()
+            rows = []
+            for limit in TUNNEL_LIMITS:
+                for refined in (True, False):
+                    planner.params.search.tunnel_radius = radius if refined else 0.0
+                    runs = [run(planner, source, request, "arastar", 3.0, "dijkstra", limit,
+                                optimum) for _ in range(repeats)]
+                    row = {"time_limit_s": limit, "tunnel": refined,
+                           **summarize(runs, optimum), "each": runs}
+                    rows.append(row)
+                    print(f"{name:13s} limit {limit} tunnel {refined!s:5s} cost "
+                          f"{_num(row['final_cost'])} ({_num(row.get('final_cost_over_optimum'))})"
+                          f" {[_num(r['final_cost']) for r in runs]} optimum at "
+                          f"{[_ms(r['time_to_optimum_s']) for r in runs]}", flush=True)
+            section["maps"][name] = {"optimum": optimum, "rows": rows,
+                                     "loadavg_before": load_before,
+                                     "loadavg_after": load_average()}
+    finally:
+        planner.params.search.tunnel_radius = radius
+    results["tunnel_refinement"] = section
     RESULTS.write_text(json.dumps(results, indent=1))
     print(f"wrote {RESULTS}")
     return 0

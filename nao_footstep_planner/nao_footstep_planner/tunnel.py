@@ -62,36 +62,62 @@ def tunnel_mask(problem, path: Sequence[int], radius: float, yaw_bins: int) -> n
     return mask
 
 
+class TunnelPass:
+    """One A* pass (ε = 1, admissible geodesic ``field``) over the tunnel around ``base``, run
+    in slices (:meth:`run`); once it has ended, its plan is the optimum within the tunnel."""
+
+    def __init__(self, problem, field, base: Solution, radius: float, yaw_bins: int) -> None:
+        self.base = base
+        self.search = CompiledSearch(problem, "geodesic", 1.0, -math.inf, 0, field,
+                                     tunnel_mask(problem, base.path, radius, yaw_bins))
+
+    @property
+    def expansions(self) -> int:
+        return self.search.expansions
+
+    def run(self, until: float, max_expansions: int) -> str:
+        """Go on until the pass ends (""), ``until`` (perf_counter s: "time_limit") or
+        ``max_expansions`` of this pass ("expansion_limit")."""
+        self.search.deadline, self.search.max_expansions = until, max_expansions
+        return self.search.improve_path()
+
+    def solution(self, started: float, expansions: int) -> Solution | None:
+        """The pass's plan if it is cheaper than the base's, with the base's bound scaled by
+        the cost ratio; ``started``: the request's perf_counter, ``expansions`` so far."""
+        cost = self.search.g_goal
+        if not cost < self.base.cost - 1e-9:
+            return None
+        return Solution(self.search.path(), cost,
+                        max(1.0, self.base.epsilon * cost / self.base.cost),
+                        time.perf_counter() - started, expansions)
+
+
 def refine(problem, field, best: Solution, radius: float, yaw_bins: int, deadline: float,
            max_expansions: int, started: float,
            expansions_before: int = 0) -> tuple[list[Solution], int, str]:
-    """A* passes (geodesic ``field``) in tunnels around ``best`` and each cheaper plan.
+    """Tunnel passes around ``best`` and then around each cheaper plan, each to its end.
 
     Returns (the improved solutions, cheapest last, with their bounds and times since
-    ``started``; the expansions of all passes; why it stopped: ``tunnel_optimal``,
-    ``time_limit``, ``expansion_limit`` or ``exhausted``)."""
+    ``started``; the expansions of all passes; why it stopped: ``tunnel_optimal`` (a pass
+    found nothing cheaper), ``time_limit`` or ``expansion_limit``)."""
     solutions: list[Solution] = []
-    path, cost, bound = best.path, best.cost, best.epsilon
     expansions = 0
     while True:
         if time.perf_counter() > deadline:
             return solutions, expansions, "time_limit"
         if expansions >= max_expansions:
             return solutions, expansions, "expansion_limit"
-        search = CompiledSearch(problem, "geodesic", 1.0, deadline, max_expansions - expansions,
-                                field, tunnel_mask(problem, path, radius, yaw_bins))
-        reason = search.improve_path()
-        expansions += search.expansions
-        improved = search.g_goal < cost - 1e-9
-        if improved:
-            bound = max(1.0, bound * search.g_goal / cost)
-            path, cost = search.path(), search.g_goal
-            solutions.append(Solution(path, cost, bound, time.perf_counter() - started,
-                                      expansions_before + expansions))
+        tunnel = TunnelPass(problem, field, best, radius, yaw_bins)
+        reason = tunnel.run(deadline, max_expansions - expansions)
+        expansions += tunnel.expansions
+        improved = tunnel.solution(started, expansions_before + expansions)
+        if improved is not None:
+            solutions.append(improved)
+            best = improved
+        if reason == "exhausted" or (not reason and improved is None):
+            return solutions, expansions, "tunnel_optimal"
         if reason:
             return solutions, expansions, reason
-        if not improved:
-            return solutions, expansions, "tunnel_optimal"
 
 
 def arastar_with_tunnel(problem, heuristic_name: str, initial_epsilon: float,
@@ -100,16 +126,17 @@ def arastar_with_tunnel(problem, heuristic_name: str, initial_epsilon: float,
                         patience: float, time_slice: float, share: float, radius: float,
                         yaw_bins: int, admissible: bool) -> SearchResult:
     """ARA* (compiled core, ``heuristic_name``, its ``field`` as
-    :func:`~nao_footstep_planner.compiled_search.compiled_arastar`) and tunnel passes
-    (:func:`refine`'s, one at a time) within ``time_limit`` [s] and ``max_expansions``.
+    :func:`~nao_footstep_planner.compiled_search.compiled_arastar`) and tunnel passes within
+    ``time_limit`` [s] and ``max_expansions`` in all.
 
     ARA* runs alone until it has a plan and then ``patience`` [s] went by without a cheaper
-    one. From then on the two take turns of ``time_slice`` [s]: the tunnel pass around the best
-    plan, and ARA*. A pass that ends with a cheaper plan, or an ARA* plan cheaper than the
-    best, starts a pass around the new best plan; a pass that ends without one leaves the rest
-    to ARA* (until it finds a cheaper plan, or ends). ``tunnel_field()`` gives the passes'
-    geodesic field (built only if one runs). ARA* ending at ε = 1 with an ``admissible``
-    heuristic has proved its plan optimal, and the request ends there."""
+    one. From then on the two take turns of ``time_slice`` [s], ``share`` of each for the
+    tunnel pass around the best plan. A pass that ends with a cheaper plan, or an ARA* plan
+    cheaper than the best, starts a pass around the new best plan; a pass that ends without
+    one leaves the time to ARA* (until it finds a cheaper plan). Once ARA* has ended,
+    :func:`refine` takes the rest. ``tunnel_field()`` gives the passes' geodesic field (built
+    only if one runs). ARA* ending at ε = 1 with an ``admissible`` heuristic has proved its
+    plan optimal, and the request ends there."""
     started = time.perf_counter()
     deadline = started + time_limit
     epsilon = max(1.0, initial_epsilon)
@@ -117,91 +144,86 @@ def arastar_with_tunnel(problem, heuristic_name: str, initial_epsilon: float,
     ara.patience = patience
     result = SearchResult()
     best: Solution | None = None
-    tunnel: CompiledSearch | None = None  # the running pass
+    tunnel: TunnelPass | None = None  # the pass in progress
     geodesic = None
-    settled = math.inf  # cost of the last plan whose tunnel pass found nothing cheaper
-    ara_running, stalled, used = True, False, 0  # used: expansions of finished tunnel passes
+    settled = math.inf  # cost of the last plan whose pass found nothing cheaper
+    stalled, used = False, 0  # used: the expansions of the tunnel passes that are over
 
-    def offer(solution: Solution) -> bool:
-        """Keep a solution that is cheaper than the best (or as cheap, with a lower bound)."""
+    def spent() -> int:
+        return ara.expansions + used + (tunnel.expansions if tunnel is not None else 0)
+
+    def offer(solution: Solution | None) -> None:
+        """Keep a solution cheaper than the best (or as cheap, with a lower bound)."""
         nonlocal best
-        if best is not None and not (solution.cost < best.cost - 1e-9 or (
-                solution.cost <= best.cost + 1e-9 and solution.epsilon < best.epsilon)):
-            return False
-        cheaper = best is None or solution.cost < best.cost - 1e-9
+        if solution is None or (best is not None and not (
+                solution.cost < best.cost - 1e-9
+                or (solution.cost <= best.cost + 1e-9 and solution.epsilon < best.epsilon))):
+            return
         best = solution
         result.solutions.append(solution)
-        return cheaper
 
-    while time.perf_counter() < deadline:
-        spent = ara.expansions + used + (tunnel.expansions if tunnel else 0)
-        if spent >= max_expansions:
-            result.stop_reason = "expansion_limit"
-            break
-        if ara_running:
-            alone = tunnel is None
-            ara.deadline = deadline if alone else min(
-                deadline, time.perf_counter() + (1.0 - share) * time_slice)
-            ara.stop_below = best.cost - 1e-9 if best is not None else -math.inf
-            ara.max_expansions = max_expansions - spent + ara.expansions
-            known = best.cost if best is not None else math.inf
-            passes = anytime_passes(ara, epsilon, 1.0, epsilon_decrement, epsilon_factor,
-                                    ara.deadline, started, known)
-            epsilon = float(ara.floats[1])  # the ε of the pass it is in (or would start)
-            for solution in passes.solutions:
-                if offer(replace_expansions(solution, solution.expansions + used)):
-                    tunnel = None  # a cheaper ARA* plan: the next pass goes around it
-            reason = passes.stop_reason
-            if reason == "stalled":
-                stalled, ara.patience = True, math.inf
-            elif reason not in ("time_limit", "improved"):
-                ara_running = False  # optimal, exhausted or its expansion limit
-                result.stop_reason = reason
-                if reason == "optimal" and admissible or best is None:
-                    break
-        if best is None or not (stalled or not ara_running):
+    def end_pass() -> None:
+        """Take the pass's plan if it is cheaper, and its expansions; the pass is over."""
+        nonlocal tunnel, used, settled
+        improved = tunnel.solution(started, spent())
+        if improved is None and tunnel.base.cost <= best.cost + 1e-9:
+            settled = best.cost
+        offer(improved)
+        used += tunnel.expansions
+        tunnel = None
+
+    reason = ""
+    while time.perf_counter() < deadline and spent() < max_expansions:
+        # ARA* alone: before its first stall, and while no plan is left to refine
+        alone = tunnel is None and not (stalled and best.cost < settled)
+        ara.deadline = deadline if alone else min(
+            deadline, time.perf_counter() + (1.0 - share) * time_slice)
+        ara.stop_below = best.cost - 1e-9 if best is not None else -math.inf
+        ara.max_expansions = max_expansions - spent() + ara.expansions
+        passes = anytime_passes(ara, epsilon, 1.0, epsilon_decrement, epsilon_factor,
+                                ara.deadline, started,
+                                best.cost if best is not None else math.inf)
+        epsilon = float(ara.floats[1])  # the ε of the pass it is in (or would start)
+        for solution in passes.solutions:
+            offer(dataclasses.replace(solution, expansions=solution.expansions + used))
+        reason = passes.stop_reason
+        if reason == "stalled":
+            stalled, ara.patience = True, math.inf
+        elif reason not in ("time_limit", "improved"):
+            break  # ARA* ended: optimal, exhausted, or the expansion limit
+        if tunnel is not None and best.cost < tunnel.base.cost - 1e-9:
+            end_pass()  # ARA* found a cheaper plan: the next pass goes around it
+        if best is None or not stalled:
             continue
         if tunnel is None and best.cost < settled:
             geodesic = geodesic if geodesic is not None else tunnel_field()
-            tunnel = CompiledSearch(problem, "geodesic", 1.0, deadline, 0, geodesic,
-                                    tunnel_mask(problem, best.path, radius, yaw_bins))
-        if tunnel is None:
-            if not ara_running:
-                break
-            continue
-        tunnel.deadline = deadline if not ara_running else min(
-            deadline, time.perf_counter() + share * time_slice)
-        tunnel.max_expansions = max_expansions - ara.expansions - used
-        reason = tunnel.improve_path()
-        if reason == "time_limit":
-            continue
-        cost = tunnel.g_goal
-        if cost < best.cost - 1e-9:  # the optimum within the tunnel (or the best of a cut pass)
-            offer(Solution(tunnel.path(), cost, max(1.0, best.epsilon * cost / best.cost),
-                           time.perf_counter() - started, ara.expansions + used +
-                           tunnel.expansions))
-        else:
-            settled = best.cost
-        used += tunnel.expansions
-        tunnel = None
-        if reason == "expansion_limit":
-            result.stop_reason = reason
-            break
-    else:
+            tunnel = TunnelPass(problem, geodesic, best, radius, yaw_bins)
+        if tunnel is not None:
+            slice_end = min(deadline, time.perf_counter() + share * time_slice)
+            if tunnel.run(slice_end, max_expansions - spent() + tunnel.expansions) != \
+                    "time_limit":
+                end_pass()
+    proved = reason == "optimal" and admissible
+    if tunnel is not None:
+        if reason == "optimal" and not proved:  # ARA* ended: the pass goes on to its end
+            tunnel.run(deadline, max_expansions - spent() + tunnel.expansions)
+        end_pass()  # (or it was cut by a limit: its plan, if it has a cheaper one)
+    result.stop_reason = reason or "time_limit"
+    if best is None or proved:
+        result.expansions, result.elapsed = spent(), time.perf_counter() - started
+        return result
+    if reason == "optimal" and best.cost < settled and time.perf_counter() < deadline \
+            and spent() < max_expansions:  # ARA* ended: the tunnel passes take the rest
+        geodesic = geodesic if geodesic is not None else tunnel_field()
+        solutions, expansions, why = refine(problem, geodesic, best, radius, yaw_bins,
+                                            deadline, max_expansions - spent(), started,
+                                            spent())
+        result.solutions += solutions
+        used += expansions
+        result.stop_reason = why
+    elif time.perf_counter() >= deadline:
         result.stop_reason = "time_limit"
-    if tunnel is not None:  # cut by the time limit: its plan, if it has a cheaper one
-        if tunnel.g_goal < best.cost - 1e-9:
-            offer(Solution(tunnel.path(), tunnel.g_goal,
-                           max(1.0, best.epsilon * tunnel.g_goal / best.cost),
-                           time.perf_counter() - started,
-                           ara.expansions + used + tunnel.expansions))
-        used += tunnel.expansions
-    if best is not None and best.cost >= settled and not ara_running:
-        result.stop_reason = "tunnel_optimal"
-    result.expansions = ara.expansions + used
-    result.elapsed = time.perf_counter() - started
+    elif spent() >= max_expansions:
+        result.stop_reason = "expansion_limit"
+    result.expansions, result.elapsed = spent(), time.perf_counter() - started
     return result
-
-
-def replace_expansions(solution: Solution, expansions: int) -> Solution:
-    return dataclasses.replace(solution, expansions=expansions)
