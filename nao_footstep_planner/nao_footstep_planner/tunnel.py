@@ -131,9 +131,9 @@ def arastar_with_tunnel(problem, heuristic_name: str, initial_epsilon: float,
 
     ARA* runs alone until it has a plan and then ``patience`` [s] went by without a cheaper
     one. From then on the two take turns of ``time_slice`` [s], ``share`` of each for the
-    tunnel pass around the best plan. A pass that ends with a cheaper plan, or an ARA* plan
-    cheaper than the best, starts a pass around the new best plan; a pass that ends without
-    one leaves the time to ARA* (until it finds a cheaper plan). Once ARA* has ended,
+    tunnel pass around the best plan. A pass that ends with a cheaper plan starts a pass
+    around it; a pass that ends without one leaves the time to ARA*. A plan of ARA* cheaper
+    than the best ends the pass, and ARA* runs alone again until it stalls. Once ARA* has ended,
     :func:`refine` takes the rest. ``tunnel_field()`` gives the passes' geodesic field (built
     only if one runs). ARA* ending at ε = 1 with an ``admissible`` heuristic has proved its
     plan optimal, and the request ends there."""
@@ -184,9 +184,12 @@ def arastar_with_tunnel(problem, heuristic_name: str, initial_epsilon: float,
                                 ara.deadline, started,
                                 best.cost if best is not None else math.inf)
         epsilon = float(ara.floats[1])  # the ε of the pass it is in (or would start)
+        before = best.cost if best is not None else math.inf
         for solution in passes.solutions:
             offer(dataclasses.replace(solution, expansions=solution.expansions + used))
         reason = passes.stop_reason
+        if best is not None and best.cost < before - 1e-9:
+            stalled, ara.patience = False, patience  # ARA* is finding plans: it goes on alone
         if reason == "stalled":
             stalled, ara.patience = True, math.inf
         elif reason not in ("time_limit", "improved"):
