@@ -8,13 +8,13 @@ Run from the repository root::
 Writes ``benchmarks/results/footstep_planner.json``. Maps (1 cm cells unless noted): a 4 x 4 m
 room with a wall and a 0.5 m gap, 4 x 4 m with scattered blobs, 4 x 4 m with thin strips, and
 the shipped ``office`` map (2 cm). For each map, planner (A*, weighted A* with ε = 3, ARA* from
-ε = 3) and heuristic (euclidean, euclidean_step, dijkstra), ``--repeats`` requests (default 3),
-each on a freshly set map (empty landing cache; the lattice and its tables compiled for the map
-width are warm, as in a running node), through :meth:`FootstepPlanner.plan`. Per run: time to
-the first solution and its cost, time to ε = 1, time to a solution of the lattice optimum's
-cost (``time_to_optimum_s``, proved or not), the cost reached within 1 s, the final cost
-and ε, expansions, CPU time; per combination the medians. The machine load (/proc/loadavg) is
-recorded per map.
+ε = 3 with its tunnel refinement, the default) and heuristic (euclidean, euclidean_step,
+dijkstra), ``--repeats`` requests (default 3), each on a freshly set map (empty landing cache;
+the lattice and its tables compiled for the map width are warm, as in a running node), through
+:meth:`FootstepPlanner.plan`. Per run: time to the first solution and its cost, time to ε = 1,
+time to a solution of the lattice optimum's cost (``time_to_optimum_s``, proved or not), the
+cost reached within 1 s, the final cost and ε, expansions, CPU time; per combination the
+medians. The machine load (/proc/loadavg) is recorded per map.
 
 **What "optimal" means here.** A plan is optimal if no cheaper plan exists on the same lattice
 (same successor function). ARA*'s ε is a proof only with an admissible, consistent heuristic

@@ -10,8 +10,8 @@ path), the refinement searches the full lattice restricted to a tunnel around th
 
 - **Tunnel** (:func:`tunnel_mask`): the states ``(cell, b)``, either foot, whose cell is within
   ``radius`` [m] of the cell of a state of the plan and whose yaw bin is within ``yaw_bins``
-  bins of that state's bin. With 0.12 m and 4 bins that is about 0.15 M (cell, bin) pairs for
-  the 67-step wall-gap plan, against 11 M on the whole map.
+  bins of that state's bin. With 0.12 m and 3 bins that is 0.12 M (cell, bin) pairs for the
+  67-step wall-gap plan, against 15.7 M on the whole (padded) map.
 - **Search** (:func:`refine`): A* (ε = 1) in the compiled core with the admissible
   ``geodesic`` heuristic, whose plan is therefore the optimum *within the tunnel*. A cheaper
   plan gets a tunnel of its own and the next pass; the refinement ends when a plan is optimal
