@@ -35,7 +35,7 @@ at each yaw bin between 0 and 45 degrees (the lattice's anisotropy).
 coarser lattices (RESOLUTIONS: cell size, yaw bins), with the default ARA*'s plan after 1 s
 on each: what a coarser state space buys in proof time and costs in plan cost.
 ``--tunnel`` (about 2 min) runs the default request (ARA* from ε = 3, dijkstra heuristic) with
-and without its tunnel refinement (:mod:`nao_footstep_planner.tunnel`) at 1 and 2 s.
+and without its tunnel refinement (:mod:`nao_footstep_planner.tunnel`) at 1, 2 and 4 s.
 The dijkstra heuristic's admissibility is measured along
 the best plan: max over its states of h(s) / (remaining cost of that plan), and at the start
 against the optimum. The local planner (aborting A*, 15 ms budget) is timed over cycles along a
@@ -73,7 +73,7 @@ WITHIN = 1.0  # s: the "cost within 1 s" column (the goal for the optimal plan)
 SWEEP_EPSILONS = (1.0, 1.02, 1.05, 1.1, 1.2, 1.5, 2.0, 3.0)  # --sweep: weighted A*'s ε
 SWEEP_LIMIT = 120.0  # s per --sweep request: long enough to end on the 4 x 4 maps
 RESOLUTIONS = ((0.01, 64), (0.01, 32), (0.02, 64), (0.02, 32))  # --resolution: m, yaw bins
-TUNNEL_LIMITS = (1.0, 2.0)  # --tunnel: s per request (2 s: the default time_limit)
+TUNNEL_LIMITS = (1.0, 2.0, 4.0)  # --tunnel: s per request (2 s: the default time_limit)
 
 
 def room(size: float = 4.0) -> np.ndarray:

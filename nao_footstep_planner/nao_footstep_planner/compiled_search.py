@@ -560,6 +560,7 @@ class CompiledSearch:
         # a pass stops after ``patience`` s without a cheaper solution ("stalled"), and once
         # a solution is cheaper than ``stop_below`` ("improved")
         self.patience, self.stop_below = math.inf, -math.inf
+        self.pass_over = False  # the pass has ended ("") and the next one not begun
         self._cheapest, self._cheaper_at = math.inf, time.perf_counter()
         if not fits(problem):
             raise ValueError("the map has too many states for the compiled core's 32-bit "
@@ -640,9 +641,11 @@ class CompiledSearch:
                 if self._stalled(now):
                     return "stalled"
             elif code == FOUND:
+                self.pass_over = True
                 return ""
             else:
-                return "" if self.g_goal < math.inf else "exhausted"
+                self.pass_over = self.g_goal < math.inf
+                return "" if self.pass_over else "exhausted"
 
     def _stalled(self, now: float) -> bool:
         """Whether there is a solution and none cheaper came for ``patience`` s."""
@@ -666,6 +669,7 @@ class CompiledSearch:
                      self.cols, out)
         state[2] = out
         self.ints[6] = int(epsilon <= 1.0)
+        self.pass_over = False
 
     def path(self) -> list[int]:
         """Keys from a start key to GOAL of the best solution found so far."""

@@ -213,24 +213,46 @@ class GeodesicField:
 
 def geodesic_field(terrain: Terrain2D, lattice: Lattice, margin: float,
                    goal: tuple[float, float, float], goal_half: float, pieces: int = 6,
-                   step: int = 1) -> GeodesicField:
+                   step: int = 1,
+                   window: tuple[int, int, int, int] | None = None) -> GeodesicField:
     """The grid bound of G for a goal feet centre ``goal`` (grid frame) with its soles
-    ``goal_half`` [m] either side."""
+    ``goal_half`` [m] either side.
+
+    ``window`` (row0, row1, col0, col1: padded lattice cells, end exclusive; ``step`` 1): the
+    bound only for centre polylines inside that rectangle, +inf outside it. The rectangle is
+    convex, so the polyline between centres inside it stays inside: for those plans it is a
+    lower bound of G within the window, at least G, and costs the Dijkstra over the window
+    only (the tunnel refinement's passes, whose states all have their centres in one)."""
     bound = centre_bound(lattice, margin)
     spacing = step * lattice.cell
     slack = DEVIATION * spacing
-    depth = ndimage.distance_transform_edt(terrain.blocked) * lattice.cell  # inside obstacles
-    allowed = np.where(terrain.blocked, depth <= slack,
-                       terrain.distance >= bound.clearance - slack)[::step, ::step]
+    rows, cols = terrain.blocked.shape
+    r0, r1, c0, c1 = window if window is not None else (0, rows, 0, cols)
+    if window is not None and (step != 1 or not (0 <= r0 < r1 <= rows and 0 <= c0 < c1 <= cols)):
+        raise ValueError(f"window {window} must lie in the {rows} x {cols} cells (step 1)")
+    # the depth inside obstacles is only compared with the slack: a margin of that many cells
+    # around the window makes it exact there
+    grow = math.ceil(slack / lattice.cell) + 2
+    g0, h0 = max(0, r0 - grow), max(0, c0 - grow)
+    around = terrain.blocked[g0:min(rows, r1 + grow), h0:min(cols, c1 + grow)]
+    depth = ndimage.distance_transform_edt(around)[r0 - g0:r1 - g0, c0 - h0:c1 - h0]
+    allowed = np.where(terrain.blocked[r0:r1, c0:c1], depth * lattice.cell <= slack,
+                       terrain.distance[r0:r1, c0:c1] >= bound.clearance - slack)[::step, ::step]
     allowed = np.ascontiguousarray(allowed)
     ix, iy = terrain.index(goal[0], goal[1])
-    row, col = min(iy // step, allowed.shape[0] - 1), min(ix // step, allowed.shape[1] - 1)
+    row = min(max(iy - r0, 0) // step, allowed.shape[0] - 1)
+    col = min(max(ix - c0, 0) // step, allowed.shape[1] - 1)
     allowed[row, col] = True
-    values = grid_dijkstra(allowed, row * allowed.shape[1] + col, STENCIL, spacing)
+    inside = grid_dijkstra(allowed, row * allowed.shape[1] + col, STENCIL, spacing)
+    if window is None:
+        values = inside.reshape(allowed.shape)
+    else:
+        values = np.full((rows, cols), np.inf)
+        values[r0:r1, c0:c1] = inside.reshape(allowed.shape)
     e = math.hypot(bound.wx, goal_half - bound.delta)
     offset = (pieces + 1) * math.sqrt(2.0) * STENCIL_FACTOR * spacing + e * STENCIL_FACTOR
-    return GeodesicField(bound, values.reshape(allowed.shape), step, terrain.pad, lattice.cell,
-                         offset, (goal[0], goal[1]))
+    return GeodesicField(bound, values, step, terrain.pad, lattice.cell, offset,
+                         (goal[0], goal[1]))
 
 
 def warm_up() -> None:

@@ -62,13 +62,15 @@ def make_heuristic(name: str, goal: tuple[Pose, Pose], lattice: Lattice,
                    terrain: Terrain2D | TerrainHeight | None = None,
                    dijkstra_resolution: float = 0.05,
                    clearance: float = 0.04, max_rise: float = 0.04, body: float = 0.0,
-                   narrow_penalty: float = 0.0, margin: float = 0.0) -> Heuristic:
+                   narrow_penalty: float = 0.0, margin: float = 0.0,
+                   window: tuple[int, int, int, int] | None = None) -> Heuristic:
     """A heuristic ``h(x, y, θ, side)`` for states of foot ``side`` at grid-frame (x, y, θ).
 
     ``goal`` is (left goal pose, right goal pose). ``terrain`` is needed by ``dijkstra``;
     ``clearance`` [m] is its hard inflation, ``body`` [m] and ``narrow_penalty`` its soft one
     (:class:`DistanceField`), ``max_rise`` [m] the height jump that counts as a wall on height
-    maps; ``margin`` [m] the collision margin of the soles (geodesic).
+    maps; ``margin`` [m] the collision margin of the soles and ``window`` the cells its bound
+    is for (geodesic: :func:`~nao_footstep_planner.geodesic.geodesic_field`).
     """
     k = step_factor(lattice)
     half = 0.5 * math.hypot(goal[0][0] - goal[1][0], goal[0][1] - goal[1][1])
@@ -87,7 +89,7 @@ def make_heuristic(name: str, goal: tuple[Pose, Pose], lattice: Lattice,
     if name == "geodesic":
         if not isinstance(terrain, Terrain2D):
             raise ValueError("the geodesic heuristic needs a 2D map")
-        field = geodesic_field(terrain, lattice, margin, (cx, cy, 0.0), half)
+        field = geodesic_field(terrain, lattice, margin, (cx, cy, 0.0), half, window=window)
         bound, rate = field.bound, field.bound.rate
 
         def geodesic(x: float, y: float, theta: float, side: int) -> float:

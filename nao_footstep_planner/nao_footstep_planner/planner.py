@@ -422,7 +422,8 @@ class FootstepPlanner:
                 search = tunnel.arastar_with_tunnel(
                     problem, settings["heuristic"], eps0, sp.epsilon_decrement,
                     sp.epsilon_factor, remaining, sp.max_expansions, field,
-                    lambda: field if field is not None else self._geodesic_field(problem),
+                    (lambda path: field) if field is not None else
+                    (lambda path: self._geodesic_field(problem, path)),
                     sp.tunnel_patience, sp.tunnel_slice, sp.tunnel_share, sp.tunnel_radius,
                     sp.tunnel_yaw_bins,
                     admissible=settings["heuristic"] in ADMISSIBLE_HEURISTICS)
@@ -441,11 +442,21 @@ class FootstepPlanner:
                                 record_expanded=request.record_expanded)
         return self.result(problem, search, settings, time.perf_counter() - started, setup)
 
-    def _geodesic_field(self, problem: FootstepProblem) -> geodesic.GeodesicField:
-        """The geodesic heuristic's field of a problem's goal (for the tunnel refinement)."""
+    def _geodesic_field(self, problem: FootstepProblem,
+                        path: list[int] | None = None) -> geodesic.GeodesicField:
+        """The geodesic heuristic's field of a problem's goal; with a ``path``, for a tunnel
+        pass around it: over the window of the cells within the tunnel radius, the farthest
+        step and a sole's virtual-centre offset of the path (every state of the tunnel and
+        every successor of the start stances has its centre in there)."""
+        margin = self.params.collision.margin
+        window = None
+        if path is not None:
+            bound = geodesic.centre_bound(self.lattice, margin)
+            reach = (self.params.search.tunnel_radius + problem.max_reach
+                     + math.hypot(bound.wx, bound.delta) + 2 * self.lattice.cell)
+            window = tunnel.tunnel_window(problem, path, reach)
         heuristic = make_heuristic("geodesic", (problem.goals[LEFT], problem.goals[RIGHT]),
-                                   self.lattice, problem.terrain,
-                                   margin=self.params.collision.margin)
+                                   self.lattice, problem.terrain, margin=margin, window=window)
         return heuristic.field
 
     def _compiled(self, settings: dict, request: PlanRequest) -> bool:

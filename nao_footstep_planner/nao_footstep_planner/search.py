@@ -132,6 +132,13 @@ class PassCore(Protocol):
         ...
 
 
+def next_epsilon(epsilon: float, final_epsilon: float, epsilon_decrement: float,
+                 epsilon_factor: float) -> float:
+    """ARA*'s ε schedule: max(final, min(ε - decrement, 1 + factor (ε - 1)))."""
+    return max(final_epsilon, min(epsilon - epsilon_decrement,
+                                  1.0 + epsilon_factor * (epsilon - 1.0)))
+
+
 def anytime_passes(core: PassCore, epsilon: float, final_epsilon: float,
                    epsilon_decrement: float, epsilon_factor: float, deadline: float,
                    started: float, known: float = math.inf) -> SearchResult:
@@ -167,8 +174,7 @@ def anytime_passes(core: PassCore, epsilon: float, final_epsilon: float,
         if time.perf_counter() > deadline:
             result.stop_reason = "time_limit"
             break
-        epsilon = max(final_epsilon, min(epsilon - epsilon_decrement,
-                                         1.0 + epsilon_factor * (epsilon - 1.0)))
+        epsilon = next_epsilon(epsilon, final_epsilon, epsilon_decrement, epsilon_factor)
         core.next_pass(epsilon)
     result.expansions = core.expansions
     result.elapsed = time.perf_counter() - started

@@ -1,7 +1,8 @@
 """Tunnel refinement of ARA*'s plan: A* over only the lattice states near the best plan.
 
 ARA* with the default ``dijkstra`` heuristic stalls near the optimum: on the 4 x 4 m wall-gap
-benchmark map its plan after 0.2 s and after 4 s is the same, 0.75 % above the optimum, and
+benchmark map its plan is the same from 0.15 s until 3.8 s or later, 0.75 % above the optimum,
+and
 proving the optimum on the whole lattice takes 6.6 M expansions (docs/performance.md). The
 better plans run close to the one found: their soles are within about 0.1 m and a few yaw
 bins of its soles. So, as the *tunnels* of Gochev, Cohen, Butzke, Safonova and Likhachev
@@ -12,18 +13,18 @@ path), the refinement searches the full lattice restricted to a tunnel around th
   ``radius`` [m] of the cell of a state of the plan and whose yaw bin is within ``yaw_bins``
   bins of that state's bin. With 0.12 m and 3 bins that is 0.12 M (cell, bin) pairs for the
   67-step wall-gap plan, against 15.7 M on the whole (padded) map.
-- **Search** (:func:`refine`): A* (ε = 1) in the compiled core with the admissible
-  ``geodesic`` heuristic, whose plan is therefore the optimum *within the tunnel*. A cheaper
-  plan gets a tunnel of its own and the next pass; the refinement ends when a plan is optimal
-  within its own tunnel (``tunnel_optimal``) or at the deadline. It is a local optimum, not a
-  proof: a cheaper plan along another route stays unseen (measured per map in
-  docs/performance.md).
+- **Search** (:class:`TunnelPass`, :func:`refine`): A* (ε = 1) in the compiled core with the
+  admissible ``geodesic`` heuristic (its field over a window around the tunnel), whose plan is
+  therefore the optimum *within the tunnel*. A cheaper plan gets a tunnel of its own and the
+  next pass; the refinement ends when a plan is optimal within its own tunnel
+  (``tunnel_optimal``) or at the deadline. It is a local optimum, not a proof: a cheaper plan
+  along another route stays unseen (measured per map in docs/performance.md).
 - **Bound**: a plan of ARA* within ``ε`` of the optimum, improved from cost ``c`` to ``c'``, is
   within ``ε c' / c`` of it; each improvement is reported with that bound.
 
-:func:`arastar_with_tunnel` runs ARA* for ``share`` of the time limit (on to the full limit
-while it has no plan), or until it found no cheaper plan for ``patience`` s, then the refinement
-with the rest.
+:func:`arastar_with_tunnel` runs ARA* alone while it finds cheaper plans; once it has found
+none for ``patience`` s, it and the tunnel passes take turns of a time slice, until ARA* ends
+(:func:`refine` then takes the rest) or the time limit.
 """
 
 from __future__ import annotations
@@ -36,7 +37,13 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from nao_footstep_planner.compiled_search import CompiledSearch, lazy_zeros
-from nao_footstep_planner.search import GOAL, SearchResult, Solution, anytime_passes
+from nao_footstep_planner.search import (
+    GOAL,
+    SearchResult,
+    Solution,
+    anytime_passes,
+    next_epsilon,
+)
 
 
 def tunnel_mask(problem, path: Sequence[int], radius: float, yaw_bins: int) -> np.ndarray:
@@ -92,10 +99,29 @@ class TunnelPass:
                         time.perf_counter() - started, expansions)
 
 
-def refine(problem, field, best: Solution, radius: float, yaw_bins: int, deadline: float,
-           max_expansions: int, started: float,
+def tunnel_window(problem, path: Sequence[int], margin: float) -> tuple[int, int, int, int]:
+    """(row0, row1, col0, col1), end exclusive: the padded lattice cells within ``margin``
+    [m] of the bounding box of the cells of ``path``'s lattice states, the start soles and the
+    goal soles, clipped to the map."""
+    terrain, cols = problem.terrain, problem.cols
+    rows = terrain.shape[0]
+    cells = [(k // 2) // problem.bins for k in path if k >= 0 and k != GOAL]
+    xs = [c % cols for c in cells]
+    ys = [c // cols for c in cells]
+    for pose in (*problem.starts.values(), *problem.goals.values()):
+        ix, iy = terrain.index(pose[0], pose[1])
+        xs.append(ix)
+        ys.append(iy)
+    grow = math.ceil(margin / problem.lattice.cell)
+    return (max(0, min(ys) - grow), min(rows, max(ys) + grow + 1),
+            max(0, min(xs) - grow), min(cols, max(xs) + grow + 1))
+
+
+def refine(problem, field_for: Callable[[Sequence[int]], object], best: Solution,
+           radius: float, yaw_bins: int, deadline: float, max_expansions: int, started: float,
            expansions_before: int = 0) -> tuple[list[Solution], int, str]:
-    """Tunnel passes around ``best`` and then around each cheaper plan, each to its end.
+    """Tunnel passes around ``best`` and then around each cheaper plan, each to its end;
+    ``field_for(path)``: the geodesic field of a pass around ``path``.
 
     Returns (the improved solutions, cheapest last, with their bounds and times since
     ``started``; the expansions of all passes; why it stopped: ``tunnel_optimal`` (a pass
@@ -107,7 +133,7 @@ def refine(problem, field, best: Solution, radius: float, yaw_bins: int, deadlin
             return solutions, expansions, "time_limit"
         if expansions >= max_expansions:
             return solutions, expansions, "expansion_limit"
-        tunnel = TunnelPass(problem, field, best, radius, yaw_bins)
+        tunnel = TunnelPass(problem, field_for(best.path), best, radius, yaw_bins)
         reason = tunnel.run(deadline, max_expansions - expansions)
         expansions += tunnel.expansions
         improved = tunnel.solution(started, expansions_before + expansions)
@@ -120,9 +146,25 @@ def refine(problem, field, best: Solution, radius: float, yaw_bins: int, deadlin
             return solutions, expansions, reason
 
 
+def resume(ara: CompiledSearch, epsilon_decrement: float, epsilon_factor: float,
+           started: float, known: float = math.inf) -> SearchResult:
+    """ARA*'s passes on ``ara`` until its ``deadline`` (:func:`anytime_passes`; ``known``: the
+    best cost so far), from where an earlier call stopped: in the pass it was in, at that
+    pass's ε, or, if that call stopped at its deadline just after a pass had ended, in the next
+    pass of the schedule (else each call would end that pass again, and rescan OPEN for its
+    bound, without going on)."""
+    epsilon = float(ara.floats[1])
+    if ara.pass_over and epsilon > 1.0:
+        epsilon = next_epsilon(epsilon, 1.0, epsilon_decrement, epsilon_factor)
+        ara.next_pass(epsilon)
+    return anytime_passes(ara, epsilon, 1.0, epsilon_decrement, epsilon_factor, ara.deadline,
+                          started, known)
+
+
 def arastar_with_tunnel(problem, heuristic_name: str, initial_epsilon: float,
                         epsilon_decrement: float, epsilon_factor: float, time_limit: float,
-                        max_expansions: int, field, tunnel_field: Callable[[], object],
+                        max_expansions: int, field,
+                        field_for: Callable[[Sequence[int]], object],
                         patience: float, time_slice: float, share: float, radius: float,
                         yaw_bins: int, admissible: bool) -> SearchResult:
     """ARA* (compiled core, ``heuristic_name``, its ``field`` as
@@ -134,8 +176,8 @@ def arastar_with_tunnel(problem, heuristic_name: str, initial_epsilon: float,
     tunnel pass around the best plan. A pass that ends with a cheaper plan starts a pass
     around it; a pass that ends without one leaves the time to ARA*. A plan of ARA* cheaper
     than the best ends the pass, and ARA* runs alone again until it stalls. Once ARA* has ended,
-    :func:`refine` takes the rest. ``tunnel_field()`` gives the passes' geodesic field (built
-    only if one runs). ARA* ending at ε = 1 with an ``admissible`` heuristic has proved its
+    :func:`refine` takes the rest. ``field_for(path)`` gives the geodesic field of a pass
+    around ``path``. ARA* ending at ε = 1 with an ``admissible`` heuristic has proved its
     plan optimal, and the request ends there."""
     started = time.perf_counter()
     deadline = started + time_limit
@@ -145,7 +187,6 @@ def arastar_with_tunnel(problem, heuristic_name: str, initial_epsilon: float,
     result = SearchResult()
     best: Solution | None = None
     tunnel: TunnelPass | None = None  # the pass in progress
-    geodesic = None
     settled = math.inf  # cost of the last plan whose pass found nothing cheaper
     stalled, used = False, 0  # used: the expansions of the tunnel passes that are over
 
@@ -172,21 +213,20 @@ def arastar_with_tunnel(problem, heuristic_name: str, initial_epsilon: float,
         used += tunnel.expansions
         tunnel = None
 
-    reason = ""
-    while time.perf_counter() < deadline and spent() < max_expansions:
+    reason, first = "", True
+    while first or (time.perf_counter() < deadline and spent() < max_expansions):
+        first = False  # (the first slice runs at least one chunk, as compiled_arastar)
         # ARA* alone: before its first stall, and while no plan is left to refine
         alone = tunnel is None and not (stalled and best.cost < settled)
         ara.deadline = deadline if alone else min(
             deadline, time.perf_counter() + (1.0 - share) * time_slice)
         ara.stop_below = best.cost - 1e-9 if best is not None else -math.inf
         ara.max_expansions = max_expansions - spent() + ara.expansions
-        passes = anytime_passes(ara, epsilon, 1.0, epsilon_decrement, epsilon_factor,
-                                ara.deadline, started,
-                                best.cost if best is not None else math.inf)
-        epsilon = float(ara.floats[1])  # the ε of the pass it is in (or would start)
         before = best.cost if best is not None else math.inf
+        passes = resume(ara, epsilon_decrement, epsilon_factor, started, before)
         for solution in passes.solutions:
-            offer(dataclasses.replace(solution, expansions=solution.expansions + used))
+            offer(dataclasses.replace(solution, expansions=solution.expansions + used + (
+                tunnel.expansions if tunnel is not None else 0)))
         reason = passes.stop_reason
         if best is not None and best.cost < before - 1e-9:
             stalled, ara.patience = False, patience  # ARA* is finding plans: it goes on alone
@@ -199,8 +239,7 @@ def arastar_with_tunnel(problem, heuristic_name: str, initial_epsilon: float,
         if best is None or not stalled:
             continue
         if tunnel is None and best.cost < settled:
-            geodesic = geodesic if geodesic is not None else tunnel_field()
-            tunnel = TunnelPass(problem, geodesic, best, radius, yaw_bins)
+            tunnel = TunnelPass(problem, field_for(best.path), best, radius, yaw_bins)
         if tunnel is not None:
             slice_end = min(deadline, time.perf_counter() + share * time_slice)
             if tunnel.run(slice_end, max_expansions - spent() + tunnel.expansions) != \
@@ -217,8 +256,7 @@ def arastar_with_tunnel(problem, heuristic_name: str, initial_epsilon: float,
         return result
     if reason == "optimal" and best.cost < settled and time.perf_counter() < deadline \
             and spent() < max_expansions:  # ARA* ended: the tunnel passes take the rest
-        geodesic = geodesic if geodesic is not None else tunnel_field()
-        solutions, expansions, why = refine(problem, geodesic, best, radius, yaw_bins,
+        solutions, expansions, why = refine(problem, field_for, best, radius, yaw_bins,
                                             deadline, max_expansions - spent(), started,
                                             spent())
         result.solutions += solutions

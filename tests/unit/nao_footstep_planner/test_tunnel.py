@@ -15,7 +15,7 @@ import pytest
 from nao_footstep_planner import compiled_search, tunnel
 from nao_footstep_planner.params import CollisionParams, LatticeParams, PlannerParams
 from nao_footstep_planner.planner import FootstepPlanner, PlanRequest
-from nao_footstep_planner.search import GOAL, SearchResult
+from nao_footstep_planner.search import GOAL, SearchResult, anytime_passes
 from nao_footstep_planner.terrain import MapSource
 
 REQUEST = PlanRequest((0.15, 0.25, 0.0), (0.15, 0.15, 0.0), (1.05, 0.3, 0.0),
@@ -70,7 +70,7 @@ def test_the_tunnel_marks_the_states_within_its_radius_and_yaw_bins(world):
 def test_a_tunnel_pass_returns_the_optimum_over_its_tunnel(world, restricted_optimum):
     planner, _, problem, _ = world
     plan = first_plan(problem)
-    field = planner._geodesic_field(problem)
+    field = planner._geodesic_field(problem, plan.path)
     full = np.ones(problem.terrain.shape[0] * problem.cols * problem.bins, np.bool_)
     costs = []
     for mask in (tunnel.tunnel_mask(problem, plan.path, 0.02, 1), full):
@@ -92,13 +92,17 @@ def test_refinement_lowers_the_cost_to_an_optimum_within_its_own_tunnel(world, r
     assert plan.cost > optimum * 1.01  # weighted A* leaves work for the refinement
     radius, yaw_bins = 0.04, 1
     solutions, expansions, reason = tunnel.refine(
-        problem, planner._geodesic_field(problem), plan, radius, yaw_bins,
+        problem, lambda path: planner._geodesic_field(problem, path), plan, radius, yaw_bins,
         time.perf_counter() + 60.0, 10**8, time.perf_counter())
     assert reason == "tunnel_optimal" and solutions and expansions > 0
     costs = [plan.cost] + [s.cost for s in solutions]
     assert all(b < a for a, b in zip(costs, costs[1:], strict=False)), costs
-    for solution in solutions:  # the weighted A* bound, scaled: cost <= ε * optimum
+    previous = plan
+    for solution in solutions:  # the weighted A* bound, scaled by the cost ratio
+        assert solution.epsilon == pytest.approx(
+            max(1.0, previous.epsilon * solution.cost / previous.cost), abs=1e-12)
         assert solution.cost <= solution.epsilon * optimum + 1e-9
+        previous = solution
     last = solutions[-1]
     own = tunnel.tunnel_mask(problem, last.path, radius, yaw_bins)
     assert last.cost == pytest.approx(restricted_optimum(problem, own), abs=1e-9)
@@ -162,3 +166,45 @@ def test_bad_tunnel_parameters_are_refused():
         params.search = dataclasses.replace(params.search, **change)
         with pytest.raises(ValueError, match="tunnel"):
             params.validate()
+
+
+def test_a_resumed_arastar_begins_the_next_pass_after_one_that_ended_at_its_deadline(world):
+    """A slice that ends just after a pass: the next slice starts the next pass (without it,
+    each slice would end the finished pass again and rescan OPEN, and never go on)."""
+    planner = world[0]
+    problem, _ = planner.prepare(dataclasses.replace(REQUEST, heuristic="dijkstra"))
+    ara = compiled_search.CompiledSearch(problem, "dijkstra", 3.0, math.inf, 10**8)
+    started = time.perf_counter()
+    first = anytime_passes(ara, 3.0, 1.0, 0.1, 0.5, -math.inf, started)  # one pass, then stop
+    assert first.stop_reason == "time_limit" and first.solutions and ara.pass_over
+    ara.deadline = time.perf_counter()  # the slice is over as soon as the clock is read
+    tunnel.resume(ara, 0.1, 0.5, started, ara.g_goal)
+    assert float(ara.floats[1]) == pytest.approx(2.0)  # the schedule's next ε: 3 -> 2
+    ara.deadline = time.perf_counter() + 30.0
+    rest = tunnel.resume(ara, 0.1, 0.5, started, ara.g_goal)
+    assert rest.stop_reason == "optimal" and float(ara.floats[1]) == 1.0
+
+
+def test_arastar_and_tunnel_passes_in_short_turns_return_a_valid_plan(plan_checker, monkeypatch):
+    """The production schedule with short turns (patience 0, 20 ms slices) on a 3 x 3 m map
+    with a wall and a gap at the default lattice: passes run, the plan is valid, the costs
+    fall, and the expansion cap holds."""
+    grid = np.zeros((300, 300), np.int8)
+    grid[:, 145:155] = 100
+    grid[160:200, 145:155] = 0
+    params = PlannerParams()
+    params.search.tunnel_patience, params.search.tunnel_slice = 0.0, 0.02
+    params.search.max_expansions = 300000
+    planner = FootstepPlanner(params)
+    planner.set_occupancy_grid(MapSource(grid, 0.01))
+    passes = []
+    mask = tunnel.tunnel_mask
+    monkeypatch.setattr(tunnel, "tunnel_mask", lambda *args: passes.append(args) or mask(*args))
+    result = planner.plan(PlanRequest((0.5, 1.05, 0.0), (0.5, 0.95, 0.0), (2.5, 1.0, 0.0),
+                                      time_limit=30.0))
+    plan_checker(result, params, grid, 0.01, (0.0, 0.0))
+    assert passes and result.expansions <= params.search.max_expansions
+    costs = [c for _, c, _ in result.solutions]
+    assert costs == sorted(costs, reverse=True) and result.cost == costs[-1]
+    times = [t for t, _, _ in result.solutions]
+    assert times == sorted(times)
