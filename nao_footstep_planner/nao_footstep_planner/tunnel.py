@@ -1,7 +1,7 @@
 """Tunnel refinement of ARA*'s plan: A* over only the lattice states near the best plan.
 
 ARA* with the default ``dijkstra`` heuristic stalls near the optimum: on the 4 x 4 m wall-gap
-benchmark map its plan is the same from 0.15 s until 3.8 s or later, 0.75 % above the optimum,
+benchmark map its plan is the same from 0.17 s until 2.5 s or later, 0.75 % above the optimum,
 and
 proving the optimum on the whole lattice takes 6.6 M expansions (docs/performance.md). The
 better plans run close to the one found: their soles are within about 0.1 m and a few yaw
