@@ -2,8 +2,7 @@
 
 ARA* with the default ``dijkstra`` heuristic stalls near the optimum: on the 4 x 4 m wall-gap
 benchmark map its plan is the same from 0.17 s until 2.5 s or later, 0.75 % above the optimum,
-and
-proving the optimum on the whole lattice takes 6.6 M expansions (docs/performance.md). The
+and proving the optimum on the whole lattice takes 6.6 M expansions (docs/performance.md). The
 better plans run close to the one found: their soles are within about 0.1 m and a few yaw
 bins of its soles. So, as the *tunnels* of Gochev, Cohen, Butzke, Safonova and Likhachev
 ("Path planning with adaptive dimensionality", SoCS 2011; there around a low-dimensional
