@@ -45,19 +45,25 @@ from nao_footstep_planner.search import (
 )
 
 
+def path_states(problem, path: Sequence[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(ix, iy, b): the padded cells and yaw bins of ``path``'s lattice states (start keys
+    and GOAL skipped), as :meth:`~nao_footstep_planner.planner.FootstepProblem.unpack`."""
+    keys = np.array([k for k in path if k >= 0 and k != GOAL], np.int64)
+    rest = keys // 2
+    cell = rest // problem.bins
+    return cell % problem.cols, cell // problem.cols, rest % problem.bins
+
+
 def tunnel_mask(problem, path: Sequence[int], radius: float, yaw_bins: int) -> np.ndarray:
     """A bool per lattice ``cell * bins + b``: true within ``radius`` [m] (the lattice cells
     whose centres are in the disc around a plan state's cell centre) and ``yaw_bins`` bins of
     a lattice state of ``path`` (start keys and GOAL are skipped)."""
     bins, cols = problem.bins, problem.cols
     rows = problem.terrain.shape[0]
-    keys = np.array([k for k in path if k >= 0 and k != GOAL], np.int64)
-    rest = keys // 2
-    b, cell = rest % bins, rest // bins
+    ix, iy, b = path_states(problem, path)
     reach = int(math.floor(radius / problem.lattice.cell + 1e-9))
     dy, dx = np.mgrid[-reach:reach + 1, -reach:reach + 1]
     inside = dx * dx + dy * dy <= (radius / problem.lattice.cell) ** 2 + 1e-9
-    ix, iy = cell % cols, cell // cols
     x = ix[:, None] + dx[inside][None, :]
     y = iy[:, None] + dy[inside][None, :]
     on_map = (x >= 0) & (x < cols) & (y >= 0) & (y < rows)
@@ -104,9 +110,8 @@ def tunnel_window(problem, path: Sequence[int], margin: float) -> tuple[int, int
     goal soles, clipped to the map."""
     terrain, cols = problem.terrain, problem.cols
     rows = terrain.shape[0]
-    cells = [(k // 2) // problem.bins for k in path if k >= 0 and k != GOAL]
-    xs = [c % cols for c in cells]
-    ys = [c // cols for c in cells]
+    ix, iy, _ = path_states(problem, path)
+    xs, ys = ix.tolist(), iy.tolist()
     for pose in (*problem.starts.values(), *problem.goals.values()):
         ix, iy = terrain.index(pose[0], pose[1])
         xs.append(ix)
@@ -223,9 +228,9 @@ def arastar_with_tunnel(problem, heuristic_name: str, initial_epsilon: float,
         ara.max_expansions = max_expansions - spent() + ara.expansions
         before = best.cost if best is not None else math.inf
         passes = resume(ara, epsilon_decrement, epsilon_factor, started, before)
-        for solution in passes.solutions:
-            offer(dataclasses.replace(solution, expansions=solution.expansions + used + (
-                tunnel.expansions if tunnel is not None else 0)))
+        for solution in passes.solutions:  # counted with the tunnel passes' expansions
+            offer(dataclasses.replace(
+                solution, expansions=solution.expansions + spent() - ara.expansions))
         reason = passes.stop_reason
         if best is not None and best.cost < before - 1e-9:
             stalled, ara.patience = False, patience  # ARA* is finding plans: it goes on alone
